@@ -1,0 +1,255 @@
+//! Reading typed values out of a value tree: each read names the field, the dimension it
+//! expects and its valid range, and reports a missing field, a wrong dimension, a value out of
+//! range or an unknown field (with a "did you mean") as a diagnostic at the right span.
+
+use super::tree::{Map, Node, NodeKind};
+use crate::diag::{Diagnostic, suggest};
+use crate::source::Span;
+use crate::units::{Dim, Quantity};
+use nalgebra::Vector3;
+
+/// A bound of a valid range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    Above(f64),
+    AtLeast(f64),
+    Below(f64),
+    AtMost(f64),
+}
+
+impl Bound {
+    fn holds(self, value: f64) -> bool {
+        match self {
+            Bound::Above(b) => value > b,
+            Bound::AtLeast(b) => value >= b,
+            Bound::Below(b) => value < b,
+            Bound::AtMost(b) => value <= b,
+        }
+    }
+
+    fn describe(self, dim: Dim) -> String {
+        let (word, b) = match self {
+            Bound::Above(b) => ("above", b),
+            Bound::AtLeast(b) => ("at least", b),
+            Bound::Below(b) => ("below", b),
+            Bound::AtMost(b) => ("at most", b),
+        };
+        format!("{word} {}", Quantity::new(b, dim))
+    }
+}
+
+/// The fields of one block being read, and which of them were used.
+pub struct Fields<'a> {
+    /// How messages name the block: "`penetrate`", "controller `stiff`".
+    pub owner: String,
+    pub map: &'a Map,
+    /// Where a missing field is reported.
+    pub span: Span,
+    used: Vec<&'a str>,
+}
+
+impl<'a> Fields<'a> {
+    pub fn new(owner: impl Into<String>, map: &'a Map, span: Span) -> Self {
+        Fields {
+            owner: owner.into(),
+            map,
+            span,
+            used: Vec::new(),
+        }
+    }
+
+    /// The node of a field, marking it used.
+    pub fn node(&mut self, key: &'a str) -> Option<&'a Node> {
+        self.used.push(key);
+        self.map.get(key)
+    }
+
+    pub fn key_span(&self, key: &str) -> Option<Span> {
+        self.map.entry(key).map(|e| e.key_span)
+    }
+
+    fn missing(&self, key: &str, what: &str, diags: &mut Vec<Diagnostic>) {
+        diags.push(
+            Diagnostic::error(self.span, format!("{} is missing `{key}` ({what})", self.owner))
+                .with_label(format!("needs `{key}`")),
+        );
+    }
+
+    /// A required quantity of dimension `dim` within `bounds`.
+    pub fn quantity(&mut self, key: &'a str, dim: Dim, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+        let Some(node) = self.node(key) else {
+            self.missing(key, &dim.describe(), diags);
+            return None;
+        };
+        let q = expect_quantity(node, key, &[dim], diags)?;
+        check_bounds(q, node.span, key, bounds, diags)
+    }
+
+    /// A frequency field: `rad/s` is ω, `Hz` is cycles per second (ω = 2π f).
+    pub fn angular_rate(&mut self, key: &'a str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+        let Some(node) = self.node(key) else {
+            self.missing(key, "a frequency in rad/s or Hz", diags);
+            return None;
+        };
+        let q = expect_quantity(node, key, &[Dim::ANGULAR_RATE, Dim::FREQUENCY], diags)?;
+        let omega = q.as_angular_rate()?;
+        check_bounds(Quantity::new(omega, Dim::ANGULAR_RATE), node.span, key, bounds, diags)
+    }
+
+    /// A point `(x, y, z)` of dimension `dim`.
+    pub fn vector3(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector3<f64>> {
+        let values = self.tuple(key, dim, 3, diags)?;
+        Some(Vector3::new(values[0], values[1], values[2]))
+    }
+
+    /// A pair `(min, max)` with min < max.
+    pub fn interval(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<(f64, f64)> {
+        let values = self.tuple(key, dim, 2, diags)?;
+        if values[0] >= values[1] {
+            let span = self.map.get(key).map_or(self.span, |n| n.span);
+            diags.push(
+                Diagnostic::error(span, format!("`{key}` must be written `(min, max)` with min below max"))
+                    .with_label("min is not below max"),
+            );
+            return None;
+        }
+        Some((values[0], values[1]))
+    }
+
+    fn tuple(&mut self, key: &'a str, dim: Dim, len: usize, diags: &mut Vec<Diagnostic>) -> Option<Vec<f64>> {
+        let shape = if len == 3 { "(x, y, z)" } else { "(min, max)" };
+        let Some(node) = self.node(key) else {
+            self.missing(key, &format!("{shape} in {}", dim.si_unit()), diags);
+            return None;
+        };
+        match &node.kind {
+            NodeKind::Tuple(items) if items.len() == len => {
+                let mut out = Vec::with_capacity(len);
+                for (q, span) in items {
+                    if q.dim != dim {
+                        diags.push(wrong_dimension(*span, key, &[dim], q.dim));
+                        return None;
+                    }
+                    out.push(q.value);
+                }
+                Some(out)
+            }
+            NodeKind::Error => None,
+            NodeKind::Tuple(items) => {
+                diags.push(
+                    Diagnostic::error(node.span, format!("`{key}` needs {len} values {shape}, found {}", items.len()))
+                        .with_label(format!("{} values", items.len())),
+                );
+                None
+            }
+            _ => {
+                diags.push(
+                    Diagnostic::error(node.span, format!("`{key}` needs a tuple {shape}"))
+                        .with_label("not a tuple")
+                        .with_hint(format!("write e.g. `{key}: {}`", if len == 3 { "(0.62 m, 0 m, -0.10 m)" } else { "(0.15 m, 0.75 m)" })),
+                );
+                None
+            }
+        }
+    }
+
+    /// A required nested block (or named item) and its span.
+    pub fn block(&mut self, key: &'a str, diags: &mut Vec<Diagnostic>) -> Option<(&'a Map, Span)> {
+        let Some(node) = self.node(key) else {
+            self.missing(key, "a block `{ ... }`", diags);
+            return None;
+        };
+        match node.fields() {
+            Some(map) => Some((map, node.span)),
+            None if node.kind == NodeKind::Error => None,
+            None => {
+                diags.push(
+                    Diagnostic::error(node.span, format!("`{key}` needs a block `{{ ... }}`")).with_label("not a block"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Every field that no read asked for is an error (with a suggestion among `known`).
+    pub fn finish(self, diags: &mut Vec<Diagnostic>) {
+        for entry in &self.map.entries {
+            if self.used.contains(&entry.key.as_str()) {
+                continue;
+            }
+            let mut diag = Diagnostic::error(entry.key_span, format!("{} has no field `{}`", self.owner, entry.key))
+                .with_label("unknown field");
+            match suggest(&entry.key, self.used.iter().copied()) {
+                Some(s) => diag = diag.with_hint(format!("did you mean `{s}`?")),
+                None => {
+                    let mut known = self.used.clone();
+                    known.dedup();
+                    diag = diag.with_hint(format!("fields: {}", known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")));
+                }
+            }
+            diags.push(diag);
+        }
+    }
+}
+
+/// The quantity of a node if it has one of `dims`; otherwise a diagnostic naming both.
+pub fn expect_quantity(node: &Node, key: &str, dims: &[Dim], diags: &mut Vec<Diagnostic>) -> Option<Quantity> {
+    match &node.kind {
+        NodeKind::Quantity(q) if dims.contains(&q.dim) => Some(*q),
+        NodeKind::Quantity(q) => {
+            diags.push(wrong_dimension(node.span, key, dims, q.dim));
+            None
+        }
+        NodeKind::Error => None,
+        NodeKind::Off => {
+            diags.push(Diagnostic::error(node.span, format!("`{key}` cannot be `off`")).with_label("needs a value"));
+            None
+        }
+        _ => {
+            diags.push(
+                Diagnostic::error(node.span, format!("`{key}` needs {}", describe_dims(dims))).with_label("not a quantity"),
+            );
+            None
+        }
+    }
+}
+
+fn describe_dims(dims: &[Dim]) -> String {
+    dims.iter().map(|d| d.describe()).collect::<Vec<_>>().join(" or ")
+}
+
+fn wrong_dimension(span: Span, key: &str, expected: &[Dim], found: Dim) -> Diagnostic {
+    let example = match expected.first() {
+        Some(&Dim::LENGTH) => "e.g. `7 cm`",
+        Some(&Dim::ANGLE) => "e.g. `150 deg`",
+        Some(&Dim::SPEED) => "e.g. `2 cm/s`",
+        Some(&Dim::ANGULAR_RATE) => "e.g. `pi rad/s` or `0.5 Hz`",
+        Some(&Dim::NONE) => "a plain number or a percentage, e.g. `0.5` or `50 %`",
+        _ => "",
+    };
+    let mut diag = Diagnostic::error(
+        span,
+        format!("`{key}` expects {}, found {}", describe_dims(expected), found.describe()),
+    )
+    .with_label(found.describe());
+    if !example.is_empty() {
+        diag = diag.with_hint(format!("give {} with its unit, {example}", describe_dims(expected)));
+    }
+    diag
+}
+
+fn check_bounds(q: Quantity, span: Span, key: &str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+    if bounds.iter().all(|b| b.holds(q.value)) {
+        return Some(q.value);
+    }
+    let range = bounds.iter().map(|b| b.describe(q.dim)).collect::<Vec<_>>().join(" and ");
+    diags.push(
+        Diagnostic::error(span, format!("`{key}` is {q}, but it must be {range}")).with_label("out of range"),
+    );
+    None
+}
+
+/// Whether a part is switched off (`swivel: off`).
+pub fn is_off(node: Option<&Node>) -> bool {
+    matches!(node, Some(Node { kind: NodeKind::Off, .. }))
+}

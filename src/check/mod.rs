@@ -1,0 +1,84 @@
+//! Stage 2, check: syntax tree → resolved, unit-checked [`Routine`]s. Names resolve across
+//! `use` and the embedded stdlib ([`scope`]), expressions get dimensions ([`eval`]), items
+//! derive by deep merge ([`tree`]), and typed reads apply the structural rules, the defaults and
+//! the range checks ([`routine`], [`controller`], [`equipment`]). Every problem is a
+//! [`Diagnostic`]; one run reports them all.
+
+pub mod controller;
+pub mod equipment;
+pub mod eval;
+pub mod fields;
+pub mod routine;
+pub mod scope;
+pub mod stdlib;
+pub mod tree;
+
+use crate::diag::Diagnostic;
+use crate::parse::ast::Definition;
+use crate::routine::Routine;
+use scope::Workspace;
+use tree::{Map, Node, NodeKind};
+
+/// The routine item's expanded tree, before defaults (what `--set` and `--controller` edit).
+pub fn routine_tree(ws: &mut Workspace, module: usize, name: &str) -> Option<Node> {
+    ws.resolve_item(module, name)
+}
+
+/// Defaults filled in and every field read: the routine the compiler gets, or `None` with the
+/// reasons in `ws.diagnostics`.
+pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
+    let NodeKind::Item { name, fields, .. } = &tree.kind else {
+        return None;
+    };
+    let defaults = ws
+        .std_item("defaults", "routine")
+        .and_then(|d| d.fields().cloned())
+        .unwrap_or_default();
+    let merged: Map = routine::apply_defaults(fields, &defaults);
+    let mut diags = Vec::new();
+    let result = routine::read_routine(name, tree.span, &merged, &mut diags);
+    ws.diagnostics.append(&mut diags);
+    result
+}
+
+/// Checks every item a module defines; returns its routines (those that checked cleanly).
+pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
+    let definitions: Vec<Definition> = ws.modules[module].definitions.clone();
+    let mut routines = Vec::new();
+    for def in definitions {
+        let Some(node) = ws.resolve_item(module, &def.name.name) else {
+            continue;
+        };
+        let mut diags: Vec<Diagnostic> = Vec::new();
+        match def.kind.name.as_str() {
+            "routine" => {
+                if let Some(r) = finish_routine(ws, &node) {
+                    routines.push(r);
+                }
+            }
+            "controller" => {
+                controller::read_controller(&node, &mut diags);
+            }
+            "tool" => {
+                equipment::read_tool(&node, &mut diags);
+            }
+            "cell" => {
+                equipment::read_cell(&node, &mut diags);
+            }
+            // Terrains and tests are read by the simulator and the test runner.
+            _ => {}
+        }
+        ws.diagnostics.append(&mut diags);
+    }
+    routines
+}
+
+/// Names of the routines a module defines, in order.
+pub fn routine_names(ws: &Workspace, module: usize) -> Vec<String> {
+    ws.modules[module]
+        .definitions
+        .iter()
+        .filter(|d| d.kind.name == "routine")
+        .map(|d| d.name.name.clone())
+        .collect()
+}

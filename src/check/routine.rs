@@ -1,0 +1,215 @@
+//! Reading a routine out of its merged value tree: the structural rules of SPEC §4.3 (exactly
+//! one `start`, `penetrate` and `scoop`; `off` only for optional parts), the stdlib defaults,
+//! and every range check, giving the SI [`Routine`] the compiler consumes.
+
+use super::controller::read_controller;
+use super::equipment::{read_cell, read_tool};
+use super::fields::{Bound, Fields, is_off};
+use super::tree::{Map, Node, NodeKind, merge};
+use crate::diag::{Diagnostic, suggest};
+use crate::routine::{Cell, Dive, Drag, Oscillation, Penetrate, Routine, Scoop, Start};
+use crate::source::Span;
+use crate::units::Dim;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Parts a routine may have, and whether it must.
+pub const PARTS: &[(&str, bool)] = &[
+    ("start", true),
+    ("penetrate", true),
+    ("drag", false),
+    ("scoop", true),
+    ("swivel", false),
+    ("twist", false),
+    ("dive", false),
+    ("controller", false),
+    ("tool", false),
+    ("cell", false),
+];
+
+/// Fills the stdlib's defaults into a routine's tree: a part's defaults merge under it when
+/// the routine has that part; whole-item defaults (`controller`, `tool`, `cell`) fill in when
+/// it has none.
+pub fn apply_defaults(routine: &Map, defaults: &Map) -> Map {
+    let mut out = routine.clone();
+    for entry in &defaults.entries {
+        match routine.entry(&entry.key) {
+            Some(own) if own.value.fields().is_some() => {
+                // The part is the routine's own: diagnostics about it point there.
+                let merged = Node {
+                    span: own.value.span,
+                    ..merge(&entry.value, &own.value)
+                };
+                out.insert(&entry.key, own.key_span, merged);
+            }
+            Some(_) => {}
+            None if matches!(entry.value.kind, NodeKind::Item { .. }) => {
+                out.insert(&entry.key, entry.key_span, entry.value.clone());
+            }
+            None => {}
+        }
+    }
+    out
+}
+
+/// Reads a routine; every problem goes to `diags` and the result is `None` if any was an error.
+pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnostic>) -> Option<Routine> {
+    let before = diags.len();
+    for entry in &map.entries {
+        if !PARTS.iter().any(|(p, _)| *p == entry.key) {
+            let mut diag = Diagnostic::error(entry.key_span, format!("routine `{name}` has no part `{}`", entry.key))
+                .with_label("unknown part");
+            if let Some(s) = suggest(&entry.key, PARTS.iter().map(|(p, _)| *p)) {
+                diag = diag.with_hint(format!("did you mean `{s}`?"));
+            }
+            diags.push(diag);
+        }
+    }
+    for (part, required) in PARTS {
+        let node = map.get(part);
+        if *required && node.is_none() {
+            diags.push(
+                Diagnostic::error(span, format!("routine `{name}` has no `{part}`"))
+                    .with_label(format!("missing `{part}`"))
+                    .with_hint(format!("every routine needs one `start`, one `penetrate` and one `scoop`; add `{part} {{ ... }}`")),
+            );
+        }
+        if let Some(node) = node.filter(|n| n.kind == NodeKind::Off) {
+            if *required || matches!(*part, "controller" | "tool" | "cell") {
+                diags.push(
+                    Diagnostic::error(node.span, format!("`{part}` cannot be `off`"))
+                        .with_label("required")
+                        .with_hint("only `drag`, `swivel`, `twist` and `dive` can be switched off"),
+                );
+            }
+        }
+    }
+
+    let cell = map.get("cell").and_then(|n| read_cell(n, diags));
+    let tool = map.get("tool").and_then(|n| read_tool(n, diags));
+    let controller = map.get("controller").and_then(|n| read_controller(n, diags));
+    let limits = cell.as_ref();
+
+    let start = part(map, "start", diags).and_then(|mut f| {
+        let entry = f.vector3("at", Dim::LENGTH, diags);
+        let heading = f.quantity("heading", Dim::ANGLE, &[], diags);
+        f.finish(diags);
+        Some(Start {
+            entry: entry?,
+            heading: heading?,
+        })
+    });
+    let penetrate = part(map, "penetrate", diags).and_then(|mut f| {
+        let attack = f.quantity("attack", Dim::ANGLE, &[Bound::Above(FRAC_PI_2), Bound::Below(PI)], diags);
+        let depth = f.quantity("depth", Dim::LENGTH, &[Bound::Above(0.0)], diags);
+        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+        f.finish(diags);
+        Some(Penetrate {
+            attack: attack?,
+            depth: depth?,
+            speed: speed?,
+        })
+    });
+    let drag = optional_part(map, "drag", diags).map(|mut f| {
+        let length = f.quantity("length", Dim::LENGTH, &[Bound::AtLeast(0.0)], diags);
+        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+        f.finish(diags);
+        Some(Drag {
+            length: length?,
+            speed: speed?,
+        })
+    });
+    let scoop = part(map, "scoop", diags).and_then(|mut f| {
+        let close = f.quantity("close", Dim::ANGLE, &[Bound::AtLeast(-FRAC_PI_2), Bound::AtMost(FRAC_PI_2)], diags);
+        let lift = f.quantity("lift", Dim::LENGTH, &[Bound::Above(0.0)], diags);
+        let mut rate_bounds = vec![Bound::Above(0.0)];
+        rate_bounds.extend(limits.map(|c| Bound::AtMost(c.max_rate)));
+        let rate = f.quantity("rate", Dim::ANGULAR_RATE, &rate_bounds, diags);
+        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+        f.finish(diags);
+        Some(Scoop {
+            close: close?,
+            lift: lift?,
+            rate: rate?,
+            speed: speed?,
+        })
+    });
+    let swivel = optional_part(map, "swivel", diags).map(|f| oscillation(f, diags));
+    let twist = optional_part(map, "twist", diags).map(|f| oscillation(f, diags));
+    let dive = optional_part(map, "dive", diags).map(|mut f| {
+        let curve = f.quantity("curve", Dim::NONE, &[Bound::AtLeast(0.0), Bound::AtMost(1.0)], diags);
+        f.finish(diags);
+        Some(Dive { curve: curve? })
+    });
+
+    if diags[before..].iter().any(Diagnostic::is_error) {
+        return None;
+    }
+    Some(Routine {
+        name: name.to_string(),
+        span,
+        start: start?,
+        penetrate: penetrate?,
+        drag: flatten(drag)?,
+        scoop: scoop?,
+        swivel: flatten(swivel)?,
+        twist: flatten(twist)?,
+        dive: flatten(dive)?,
+        controller: controller?,
+        tool: tool?,
+        cell: cell?,
+    })
+}
+
+/// `None` (absent or off) is fine; `Some(None)` means the part had an error.
+fn flatten<T>(part: Option<Option<T>>) -> Option<Option<T>> {
+    match part {
+        None => Some(None),
+        Some(Some(value)) => Some(Some(value)),
+        Some(None) => None,
+    }
+}
+
+fn speed_bounds(cell: Option<&Cell>) -> Vec<Bound> {
+    let mut bounds = vec![Bound::Above(0.0)];
+    bounds.extend(cell.map(|c| Bound::AtMost(c.max_speed)));
+    bounds
+}
+
+fn oscillation(mut f: Fields<'_>, diags: &mut Vec<Diagnostic>) -> Option<Oscillation> {
+    let amplitude = f.quantity("amplitude", Dim::ANGLE, &[Bound::AtLeast(0.0), Bound::Below(FRAC_PI_2)], diags);
+    let omega = f.angular_rate("frequency", &[Bound::Above(0.0)], diags);
+    f.finish(diags);
+    Some(Oscillation {
+        amplitude: amplitude?,
+        omega: omega?,
+    })
+}
+
+fn part<'a>(map: &'a Map, key: &str, diags: &mut Vec<Diagnostic>) -> Option<Fields<'a>> {
+    let node = map.get(key)?;
+    as_fields(key, node, diags)
+}
+
+/// An optional part: `None` when absent or `off`.
+fn optional_part<'a>(map: &'a Map, key: &str, diags: &mut Vec<Diagnostic>) -> Option<Fields<'a>> {
+    let node = map.get(key);
+    if node.is_none() || is_off(node) {
+        return None;
+    }
+    node.and_then(|n| as_fields(key, n, diags))
+}
+
+fn as_fields<'a>(key: &str, node: &'a Node, diags: &mut Vec<Diagnostic>) -> Option<Fields<'a>> {
+    match &node.kind {
+        NodeKind::Map(m) => Some(Fields::new(format!("`{key}`"), m, node.span)),
+        NodeKind::Error | NodeKind::Off => None,
+        _ => {
+            diags.push(
+                Diagnostic::error(node.span, format!("`{key}` needs a block of fields"))
+                    .with_label("not a block")
+                    .with_hint(format!("write `{key} {{ ... }}`")),
+            );
+            None
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! The standard library, embedded in the binary so `std::…` names resolve on any machine
+//! (SPEC §4.4). The files themselves live in `stdlib/` at the top of the repository.
+
+/// `(module name, source)`; `std::<name>::<item>` addresses an item of a file.
+pub const FILES: &[(&str, &str)] = &[
+    ("controllers", include_str!("../../stdlib/controllers.dig")),
+    ("tools", include_str!("../../stdlib/tools.dig")),
+    ("cell", include_str!("../../stdlib/cell.dig")),
+    ("defaults", include_str!("../../stdlib/defaults.dig")),
+];

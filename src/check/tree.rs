@@ -1,0 +1,197 @@
+//! The value tree: an item's fields after evaluation — quantities with dimensions, tuples,
+//! references expanded — with the span each value came from. Derivation, the stdlib defaults,
+//! `--set` and `--controller` are all one operation on it: the path-addressed deep [`merge`].
+
+use crate::parse::ast::CompareOp;
+use crate::source::Span;
+use crate::units::Quantity;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Node {
+    pub kind: NodeKind,
+    /// Where the value was written (for an override, the override's span).
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum NodeKind {
+    Quantity(Quantity),
+    Tuple(Vec<(Quantity, Span)>),
+    Str(String),
+    /// An optional part switched off.
+    Off,
+    Map(Map),
+    /// A named item, expanded: its kind (`controller`), name and fields.
+    Item {
+        kind: String,
+        name: String,
+        fields: Map,
+    },
+    Compare(CompareOp, Quantity),
+    /// A value whose error was already reported; reading it reports nothing more.
+    Error,
+}
+
+/// Fields in the order they were written.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Map {
+    pub entries: Vec<Entry>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    pub key: String,
+    pub key_span: Span,
+    pub value: Node,
+}
+
+impl Map {
+    pub fn get(&self, key: &str) -> Option<&Node> {
+        self.entries.iter().find(|e| e.key == key).map(|e| &e.value)
+    }
+
+    pub fn entry(&self, key: &str) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.key == key)
+    }
+
+    fn get_mut(&mut self, key: &str) -> Option<&mut Entry> {
+        self.entries.iter_mut().find(|e| e.key == key)
+    }
+
+    /// Sets a key, keeping its position if it exists.
+    pub fn insert(&mut self, key: &str, key_span: Span, value: Node) {
+        match self.get_mut(key) {
+            Some(entry) => entry.value = value,
+            None => self.entries.push(Entry {
+                key: key.to_string(),
+                key_span,
+                value,
+            }),
+        }
+    }
+}
+
+impl Node {
+    pub fn new(kind: NodeKind, span: Span) -> Self {
+        Node { kind, span }
+    }
+
+    /// The fields of a map or an item.
+    pub fn fields(&self) -> Option<&Map> {
+        match &self.kind {
+            NodeKind::Map(map) | NodeKind::Item { fields: map, .. } => Some(map),
+            _ => None,
+        }
+    }
+
+    fn fields_mut(&mut self) -> Option<&mut Map> {
+        match &mut self.kind {
+            NodeKind::Map(map) | NodeKind::Item { fields: map, .. } => Some(map),
+            _ => None,
+        }
+    }
+}
+
+/// Deep merge: `over` replaces `base` field by field. A block over a block (or over a named
+/// item) merges recursively, keeping every field the override does not name; anything else
+/// replaces the base value whole (`swivel: off`, a new quantity, another item).
+pub fn merge(base: &Node, over: &Node) -> Node {
+    let mut result = base.clone();
+    merge_into(&mut result, over);
+    result
+}
+
+fn merge_into(base: &mut Node, over: &Node) {
+    match (base.fields_mut(), &over.kind) {
+        (Some(base_fields), NodeKind::Map(over_fields)) => {
+            for entry in &over_fields.entries {
+                match base_fields.get_mut(&entry.key) {
+                    Some(existing) => merge_into(&mut existing.value, &entry.value),
+                    None => base_fields.entries.push(entry.clone()),
+                }
+            }
+        }
+        _ => *base = over.clone(),
+    }
+}
+
+/// Sets the value at a dotted path (`swivel.amplitude`), creating blocks on the way; a value
+/// that is not a block (e.g. `off`) on the way is replaced by one.
+pub fn set_path(root: &mut Node, path: &[&str], value: Node) {
+    let Some((first, rest)) = path.split_first() else {
+        *root = value;
+        return;
+    };
+    if root.fields_mut().is_none() {
+        root.kind = NodeKind::Map(Map::default());
+    }
+    let span = value.span;
+    if let Some(fields) = root.fields_mut() {
+        if fields.get(first).is_none() {
+            fields.insert(first, span, Node::new(NodeKind::Map(Map::default()), span));
+        }
+        if let Some(entry) = fields.get_mut(first) {
+            set_path(&mut entry.value, rest, value);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::units::Dim;
+
+    fn q(value: f64) -> Node {
+        Node::new(NodeKind::Quantity(Quantity::new(value, Dim::LENGTH)), Span::default())
+    }
+
+    fn map(entries: Vec<(&str, Node)>) -> Node {
+        let mut m = Map::default();
+        for (k, v) in entries {
+            m.insert(k, Span::default(), v);
+        }
+        Node::new(NodeKind::Map(m), Span::default())
+    }
+
+    #[test]
+    fn override_replaces_only_the_fields_it_names() {
+        let base = map(vec![
+            ("dive", map(vec![("curve", q(1.0))])),
+            ("drag", map(vec![("length", q(0.25)), ("speed", q(0.04))])),
+        ]);
+        let over = map(vec![("drag", map(vec![("length", q(0.3))]))]);
+        let merged = merge(&base, &over);
+        let drag = merged.fields().and_then(|f| f.get("drag")).and_then(Node::fields);
+        assert_eq!(drag.and_then(|d| d.get("length")), Some(&q(0.3)));
+        assert_eq!(drag.and_then(|d| d.get("speed")), Some(&q(0.04)));
+        assert!(merged.fields().is_some_and(|f| f.get("dive").is_some()));
+    }
+
+    #[test]
+    fn off_replaces_a_whole_part_and_a_block_revives_it() {
+        let base = map(vec![("swivel", map(vec![("amplitude", q(0.1))]))]);
+        let off = map(vec![("swivel", Node::new(NodeKind::Off, Span::default()))]);
+        let merged = merge(&base, &off);
+        assert_eq!(merged.fields().and_then(|f| f.get("swivel")).map(|n| &n.kind), Some(&NodeKind::Off));
+        let revived = merge(&merged, &map(vec![("swivel", map(vec![("amplitude", q(0.2))]))]));
+        let swivel = revived.fields().and_then(|f| f.get("swivel")).and_then(Node::fields);
+        assert_eq!(swivel.and_then(|s| s.get("amplitude")), Some(&q(0.2)));
+    }
+
+    #[test]
+    fn set_path_creates_and_replaces() {
+        let mut root = map(vec![("swivel", Node::new(NodeKind::Off, Span::default()))]);
+        set_path(&mut root, &["swivel", "amplitude"], q(0.5));
+        set_path(&mut root, &["controller", "stiffness", "linear"], q(600.0));
+        let swivel = root.fields().and_then(|f| f.get("swivel")).and_then(Node::fields);
+        assert_eq!(swivel.and_then(|s| s.get("amplitude")), Some(&q(0.5)));
+        let linear = root
+            .fields()
+            .and_then(|f| f.get("controller"))
+            .and_then(Node::fields)
+            .and_then(|c| c.get("stiffness"))
+            .and_then(Node::fields)
+            .and_then(|s| s.get("linear"));
+        assert_eq!(linear, Some(&q(600.0)));
+    }
+}

@@ -1,0 +1,89 @@
+//! `shovel check PATH... [--format text|json]`: parse, check and preflight every routine.
+
+use super::args::CheckFormat;
+use super::render::{render_text, to_json};
+use super::{Output, exit};
+use crate::check::scope::Workspace;
+use crate::diag::{Diagnostic, Severity};
+use crate::pipeline;
+use crate::robot::preflight::HOME;
+use serde_json::json;
+use std::path::PathBuf;
+
+pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
+    let files = match pipeline::collect_scripts(paths) {
+        Ok(files) => files,
+        Err(err) => {
+            eprintln!("error: cannot read {}: {err}", describe(paths));
+            return exit::USER;
+        }
+    };
+    let mut ws = Workspace::new();
+    let mut routine_count = 0;
+    let mut io_errors = Vec::new();
+    for path in &files {
+        let checked = match pipeline::check_file(&mut ws, path) {
+            Ok(checked) => checked,
+            Err(err) => {
+                io_errors.push(format!("cannot read `{}`: {err}", path.display()));
+                continue;
+            }
+        };
+        routine_count += crate::check::routine_names(&ws, checked.module).len();
+        for routine in &checked.routines {
+            if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
+                ws.diagnostics.push(diag);
+            }
+        }
+    }
+    let taken = std::mem::take(&mut ws.diagnostics);
+    let diagnostics = sorted(&ws, taken);
+    let errors = diagnostics.iter().filter(|d| d.is_error()).count() + io_errors.len();
+    let warnings = diagnostics.iter().filter(|d| d.severity == Severity::Warning).count();
+    match format {
+        CheckFormat::Text => {
+            eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
+            for err in &io_errors {
+                eprintln!("error: {err}");
+            }
+            eprintln!(
+                "checked {} file{}, {routine_count} routine{}: {errors} error{}, {warnings} warning{}",
+                files.len(),
+                plural(files.len()),
+                plural(routine_count),
+                plural(errors),
+                plural(warnings)
+            );
+        }
+        CheckFormat::Json => {
+            let report = json!({
+                "files": files.len(),
+                "routines": routine_count,
+                "errors": errors,
+                "warnings": warnings,
+                "diagnostics": diagnostics.iter().map(|d| to_json(&ws.sources, d)).collect::<Vec<_>>(),
+                "io_errors": io_errors,
+            });
+            println!("{report}");
+        }
+    }
+    if errors > 0 { exit::USER } else { exit::OK }
+}
+
+/// Diagnostics in file and position order, so output is stable.
+fn sorted(ws: &Workspace, mut diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    diagnostics.sort_by(|a, b| {
+        let name = |d: &Diagnostic| ws.sources.get(d.span.file).name.clone();
+        (name(a), a.span.start).cmp(&(name(b), b.span.start))
+    });
+    diagnostics.dedup();
+    diagnostics
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+fn describe(paths: &[PathBuf]) -> String {
+    paths.iter().map(|p| format!("`{}`", p.display())).collect::<Vec<_>>().join(", ")
+}

@@ -1,0 +1,46 @@
+//! The edge of the program: subcommands call the pipeline, render diagnostics once, and map
+//! every outcome to the exit codes of SPEC §5.
+
+pub mod args;
+mod check;
+mod plan;
+pub mod render;
+
+use args::{Cli, ColorChoice, Command};
+use std::io::IsTerminal;
+
+/// Exit codes (SPEC §5).
+pub mod exit {
+    pub const OK: i32 = 0;
+    /// A bad script, a failed test or preflight, a joint limit hit in simulation.
+    pub const USER: i32 = 1;
+    pub const USAGE: i32 = 2;
+    pub const ROBOT: i32 = 3;
+    pub const INTERRUPTED: i32 = 130;
+}
+
+/// Output settings shared by the subcommands.
+#[derive(Debug, Clone, Copy)]
+pub struct Output {
+    pub color: bool,
+}
+
+/// Runs a parsed command line and returns the process exit code.
+pub fn run(cli: Cli) -> i32 {
+    let output = Output {
+        color: match cli.color {
+            ColorChoice::Always => true,
+            ColorChoice::Never => false,
+            ColorChoice::Auto => std::io::stderr().is_terminal(),
+        },
+    };
+    match cli.command {
+        Command::Check { paths, format } => check::run(&paths, format, output),
+        Command::Plan {
+            file,
+            routine,
+            format,
+            output: out,
+        } => plan::run(&file, routine.as_deref(), format, out.as_deref(), output),
+    }
+}

@@ -1,0 +1,127 @@
+//! `shovel plan FILE [--routine R] [--format csv|json] [-o OUT]`: the sampled trajectory of
+//! one routine. Compiles without refusing on preflight, but prints its findings as warnings.
+
+use super::args::PlanFormat;
+use super::render::render_text;
+use super::{Output, exit};
+use crate::check::scope::Workspace;
+use crate::compile::trajectory::Trajectory;
+use crate::diag::{Diagnostic, Severity, has_errors, suggest};
+use crate::pipeline;
+use crate::robot::preflight::HOME;
+use crate::routine::Routine;
+use std::io::Write;
+use std::path::Path;
+
+pub fn run(file: &Path, routine: Option<&str>, format: PlanFormat, out: Option<&Path>, output: Output) -> i32 {
+    let mut ws = Workspace::new();
+    let checked = match pipeline::check_file(&mut ws, file) {
+        Ok(checked) => checked,
+        Err(err) => {
+            eprintln!("error: cannot read `{}`: {err}", file.display());
+            return exit::USER;
+        }
+    };
+    if has_errors(&ws.diagnostics) {
+        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
+        return exit::USER;
+    }
+    let names = crate::check::routine_names(&ws, checked.module);
+    let selected = match select(&checked.routines, &names, routine, file) {
+        Ok(selected) => selected,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return exit::USAGE;
+        }
+    };
+    let trajectory = match pipeline::compile_routine(selected) {
+        Ok(trajectory) => trajectory,
+        Err(diag) => {
+            eprint!("{}", render_text(&ws.sources, &[diag], output.color));
+            return exit::USER;
+        }
+    };
+    if let Err(diag) = pipeline::preflight_routine(selected, &trajectory, &HOME) {
+        let warning = Diagnostic {
+            severity: Severity::Warning,
+            ..diag
+        };
+        eprint!("{}", render_text(&ws.sources, &[warning], output.color));
+    }
+    let text = match format {
+        PlanFormat::Csv => to_csv(&trajectory),
+        PlanFormat::Json => to_json(&trajectory),
+    };
+    let written = match out {
+        Some(path) => std::fs::write(path, text).map_err(|e| (path.display().to_string(), e)),
+        None => std::io::stdout()
+            .lock()
+            .write_all(text.as_bytes())
+            .map_err(|e| ("standard output".to_string(), e)),
+    };
+    match written {
+        Ok(()) => exit::OK,
+        Err((target, err)) => {
+            eprintln!("error: cannot write the plan to {target}: {err}");
+            exit::USER
+        }
+    }
+}
+
+fn select<'a>(routines: &'a [Routine], names: &[String], wanted: Option<&str>, file: &Path) -> Result<&'a Routine, String> {
+    let list = || names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+    let name = match wanted {
+        Some(name) => name,
+        None => match names {
+            [only] => only.as_str(),
+            [] => return Err(format!("`{}` defines no routine", file.display())),
+            _ => return Err(format!("`{}` defines several routines ({}); choose one with --routine", file.display(), list())),
+        },
+    };
+    routines.iter().find(|r| r.name == name).ok_or_else(|| {
+        let hint = suggest(name, names.iter().map(String::as_str)).map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+        format!("`{}` has no routine `{name}` (it has {}){hint}", file.display(), list())
+    })
+}
+
+/// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of SPEC §5.1: every number at full round-trip
+/// precision (Rust prints the shortest decimal that reads back to the same f64), qw ≥ 0.
+pub fn to_csv(trajectory: &Trajectory) -> String {
+    let mut out = String::with_capacity(trajectory.len() * 120);
+    out.push_str("t,x,y,z,qx,qy,qz,qw,phase\n");
+    for row in rows(trajectory) {
+        let [t, x, y, z, qx, qy, qz, qw] = row.numbers;
+        out.push_str(&format!("{t},{x},{y},{z},{qx},{qy},{qz},{qw},{}\n", row.phase));
+    }
+    out
+}
+
+/// The same fields as an array of objects.
+pub fn to_json(trajectory: &Trajectory) -> String {
+    let rows: Vec<serde_json::Value> = rows(trajectory)
+        .map(|row| {
+            let [t, x, y, z, qx, qy, qz, qw] = row.numbers;
+            serde_json::json!({"t": t, "x": x, "y": y, "z": z, "qx": qx, "qy": qy, "qz": qz, "qw": qw, "phase": row.phase})
+        })
+        .collect();
+    let mut text = serde_json::Value::Array(rows).to_string();
+    text.push('\n');
+    text
+}
+
+struct Row {
+    numbers: [f64; 8],
+    phase: &'static str,
+}
+
+fn rows(trajectory: &Trajectory) -> impl Iterator<Item = Row> + '_ {
+    trajectory.samples.iter().map(|s| {
+        let p = s.pose.translation.vector;
+        let q = s.pose.rotation.quaternion();
+        let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
+        Row {
+            numbers: [s.t, p.x, p.y, p.z, sign * q.i, sign * q.j, sign * q.k, sign * q.w],
+            phase: s.phase.name(),
+        }
+    })
+}

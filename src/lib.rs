@@ -1,0 +1,25 @@
+//! shovel: excavation routines written as `.dig` scripts, checked, compiled to scoop-tip pose
+//! trajectories, and executed by a 500 Hz adaptive impedance loop.
+//!
+//! # Steps
+//! - **parse** ([`parse::parse_file`]): text → syntax tree, with error recovery.
+//! - **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
+//!   structure and ranges → [`routine::Routine`] (plain SI data).
+//! - **compile** ([`compile::compile`]): routine → [`compile::trajectory::Trajectory`], one
+//!   scoop-tip pose per 2 ms period.
+//! - **preflight** ([`robot::preflight::preflight`]): IK on one continuous branch, joint and
+//!   speed limits, the workspace box — before anything moves.
+//!
+//! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
+
+pub mod check;
+pub mod cli;
+pub mod compile;
+pub mod diag;
+pub mod geometry;
+pub mod parse;
+pub mod pipeline;
+pub mod robot;
+pub mod routine;
+pub mod source;
+pub mod units;

@@ -1,0 +1,8 @@
+//! `shovel`: argument parsing only; everything else is the library.
+
+use clap::Parser;
+
+fn main() {
+    let cli = shovel::cli::args::Cli::parse();
+    std::process::exit(shovel::cli::run(cli));
+}

@@ -1,0 +1,100 @@
+//! The pipeline end to end, as the CLI and the tests drive it: load scripts, check them, compile
+//! every routine and preflight it. Each stage keeps its own error type; this is the edge where
+//! they all become [`Diagnostic`]s pointing at the routine.
+
+use crate::check::{self, scope::Workspace};
+use crate::compile::{self, trajectory::Trajectory};
+use crate::diag::Diagnostic;
+use crate::robot::preflight::{self, Passed};
+use crate::robot::ur5e::Joints;
+use crate::routine::Routine;
+use std::path::{Path, PathBuf};
+
+/// One script file and the routines in it that checked cleanly.
+#[derive(Debug)]
+pub struct CheckedFile {
+    pub path: PathBuf,
+    pub module: usize,
+    pub routines: Vec<Routine>,
+}
+
+/// Every `.dig` file under `paths` (directories recursively, sorted, so output is stable).
+pub fn collect_scripts(paths: &[PathBuf]) -> std::io::Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            collect_dir(path, &mut out)?;
+        } else {
+            // A file named explicitly is checked whatever its extension; a missing one errors.
+            std::fs::metadata(path)?;
+            out.push(path.clone());
+        }
+    }
+    Ok(out)
+}
+
+fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<Result<_, _>>()?;
+    entries.sort();
+    for entry in entries {
+        if entry.is_dir() {
+            collect_dir(&entry, out)?;
+        } else if entry.extension().is_some_and(|e| e == "dig") {
+            out.push(entry);
+        }
+    }
+    Ok(())
+}
+
+/// Loads and checks one file; its diagnostics are added to `ws.diagnostics`.
+pub fn check_file(ws: &mut Workspace, path: &Path) -> std::io::Result<CheckedFile> {
+    let module = ws.load_path(path)?;
+    let routines = check::check_module(ws, module);
+    Ok(CheckedFile {
+        path: path.to_path_buf(),
+        module,
+        routines,
+    })
+}
+
+/// Compiles a checked routine; a compile error becomes a diagnostic at the routine.
+pub fn compile_routine(routine: &Routine) -> Result<Trajectory, Diagnostic> {
+    compile::compile(routine).map_err(|err| {
+        Diagnostic::error(routine.span, format!("routine `{}` cannot be compiled: {err}", routine.name))
+            .with_label("this routine")
+    })
+}
+
+/// Preflights a compiled trajectory from the given joints (the robot's current joints, or
+/// [`preflight::HOME`]); a failure becomes a diagnostic at the routine naming the first failing
+/// sample.
+pub fn preflight_routine(routine: &Routine, trajectory: &Trajectory, start: &Joints) -> Result<Passed, Diagnostic> {
+    preflight::preflight(&trajectory.samples, &routine.tool, &routine.cell, start).map_err(|failure| {
+        Diagnostic::error(routine.span, format!("preflight refuses routine `{}`: {failure}", routine.name))
+            .with_label("fails preflight")
+            .with_hint(preflight_hint(&failure.problem))
+    })
+}
+
+fn preflight_hint(problem: &preflight::Problem) -> String {
+    use preflight::Problem::*;
+    match problem {
+        Unreachable { .. } | BranchSwitch { .. } | JointLimit { .. } => {
+            "move the entry point closer to the robot, shorten the drag, or change the heading".into()
+        }
+        JointSpeed { .. } | ToolRate { .. } => {
+            "lower the oscillation amplitude or frequency, or the phase speeds and `rate`".into()
+        }
+        ToolSpeed { .. } => "lower the phase speeds".into(),
+        OutsideBox { .. } => "keep the entry point, depth and drag inside the terrain box".into(),
+    }
+}
+
+/// Compile and preflight: what `check` runs on every routine.
+pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<(Trajectory, Passed), Diagnostic> {
+    let trajectory = compile_routine(routine)?;
+    let passed = preflight_routine(routine, &trajectory, start)?;
+    Ok((trajectory, passed))
+}

@@ -1,0 +1,140 @@
+//! The command line as scripts and CI use it (SPEC §5): exit codes, the plan CSV contract,
+//! machine-readable diagnostics.
+
+mod support;
+
+use std::process::{Command, Output};
+
+struct Run {
+    output: Output,
+}
+
+impl Run {
+    fn new(args: &[&str]) -> Run {
+        let output = Command::new(env!("CARGO_BIN_EXE_shovel"))
+            .args(args)
+            .current_dir(support::repo())
+            .output()
+            .expect("run shovel");
+        Run { output }
+    }
+
+    fn code(&self) -> i32 {
+        self.output.status.code().unwrap_or(-1)
+    }
+
+    fn stdout(&self) -> String {
+        String::from_utf8_lossy(&self.output.stdout).into_owned()
+    }
+
+    fn stderr(&self) -> String {
+        String::from_utf8_lossy(&self.output.stderr).into_owned()
+    }
+}
+
+#[test]
+fn check_of_the_library_succeeds() {
+    let run = Run::new(&["check", "scripts/"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(run.stderr().contains("0 errors"), "{}", run.stderr());
+}
+
+#[test]
+fn check_of_a_bad_script_exits_1_and_names_file_line_and_column() {
+    let run = Run::new(&["check", "--color", "never", "tests/fixtures/check/ranges.dig"]);
+    assert_eq!(run.code(), 1);
+    assert!(run.stderr().contains("tests/fixtures/check/ranges.dig:"), "{}", run.stderr());
+    assert!(run.stderr().contains("out of range"), "{}", run.stderr());
+}
+
+#[test]
+fn check_json_gives_positions_for_every_diagnostic() {
+    let run = Run::new(&["check", "--format", "json", "tests/fixtures/check/ranges.dig"]);
+    assert_eq!(run.code(), 1);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout()).expect("one JSON document");
+    let diagnostics = report["diagnostics"].as_array().expect("diagnostics array");
+    assert!(diagnostics.len() >= 3, "{report}");
+    for d in diagnostics {
+        assert!(d["line"].as_u64().is_some_and(|l| l >= 1));
+        assert!(d["column"].as_u64().is_some_and(|c| c >= 1));
+        assert!(d["file"].as_str().is_some_and(|f| f.ends_with("ranges.dig")));
+        assert_eq!(d["severity"], "error");
+    }
+    assert_eq!(report["errors"].as_u64(), Some(diagnostics.len() as u64));
+}
+
+#[test]
+fn plan_csv_has_the_contract_header_and_exact_values() {
+    let script = "scripts/tutorial/01_first_scoop.dig";
+    let run = Run::new(&["plan", script]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let text = run.stdout();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x,y,z,qx,qy,qz,qw,phase"));
+
+    // The same trajectory from the library: the CSV must reproduce it bit for bit.
+    let routine = support::routine(&support::repo().join(script), "first_scoop");
+    let trajectory = shovel::compile::compile(&routine).expect("compiles");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), trajectory.len());
+    for (row, sample) in rows.iter().zip(&trajectory.samples) {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields.len(), 9, "{row}");
+        let numbers: Vec<f64> = fields[..8].iter().map(|f| f.parse().expect("a number")).collect();
+        let p = sample.pose.translation.vector;
+        let q = sample.pose.rotation.quaternion();
+        let sign = if q.w < 0.0 { -1.0 } else { 1.0 };
+        assert_eq!(numbers[0], sample.t);
+        assert_eq!(&numbers[1..4], &[p.x, p.y, p.z]);
+        assert_eq!(&numbers[4..8], &[sign * q.i, sign * q.j, sign * q.k, sign * q.w]);
+        assert!(numbers[7] >= 0.0, "qw must be non-negative: {row}");
+        assert_eq!(fields[8], sample.phase.name());
+    }
+}
+
+#[test]
+fn plan_json_holds_the_same_rows() {
+    let out = std::env::temp_dir().join(format!("shovel-plan-{}.json", std::process::id()));
+    let out_arg = out.display().to_string();
+    let run = Run::new(&["plan", "scripts/tutorial/01_first_scoop.dig", "--format", "json", "-o", &out_arg]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("json");
+    let csv = Run::new(&["plan", "scripts/tutorial/01_first_scoop.dig"]).stdout();
+    let rows = json.as_array().expect("array");
+    assert_eq!(rows.len() + 1, csv.lines().count());
+    let first: Vec<&str> = csv.lines().nth(1).expect("row").split(',').collect();
+    assert_eq!(rows[0]["t"].as_f64(), Some(0.0));
+    assert_eq!(rows[0]["x"].as_f64(), first[1].parse().ok());
+    assert_eq!(rows[0]["phase"], "penetrate");
+    let _ = std::fs::remove_file(out);
+}
+
+#[test]
+fn plan_needs_a_routine_name_when_the_file_has_several() {
+    let run = Run::new(&["plan", "scripts/paper/obstacles.dig"]);
+    assert_eq!(run.code(), 2);
+    assert!(run.stderr().contains("--routine"), "{}", run.stderr());
+    let run = Run::new(&["plan", "scripts/paper/obstacles.dig", "--routine", "rock_rn"]);
+    assert_eq!(run.code(), 2);
+    assert!(run.stderr().contains("did you mean `rock_run`"), "{}", run.stderr());
+    let run = Run::new(&["plan", "scripts/paper/obstacles.dig", "--routine", "rock_run"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+}
+
+#[test]
+fn usage_errors_exit_2_and_missing_files_exit_1() {
+    assert_eq!(Run::new(&["frobnicate"]).code(), 2);
+    assert_eq!(Run::new(&["plan"]).code(), 2);
+    let run = Run::new(&["check", "no/such/file.dig"]);
+    assert_eq!(run.code(), 1);
+    assert!(run.stderr().contains("no/such/file.dig"), "{}", run.stderr());
+}
+
+#[test]
+fn plan_warns_about_preflight_but_still_writes_the_plan() {
+    let run = Run::new(&["plan", "--color", "never", "tests/fixtures/plan/unreachable.dig"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(run.stderr().contains("warning"), "{}", run.stderr());
+    assert!(run.stderr().contains("preflight"), "{}", run.stderr());
+    assert!(run.stdout().starts_with("t,x,y,z,qx,qy,qz,qw,phase\n"));
+}

@@ -1,0 +1,52 @@
+//! Shared helpers for the integration tests: check a script the way `shovel check` does and
+//! collect its diagnostics.
+#![allow(dead_code)]
+
+use shovel::check::scope::Workspace;
+use shovel::diag::Diagnostic;
+use shovel::pipeline;
+use shovel::robot::preflight::HOME;
+use shovel::routine::Routine;
+use std::path::{Path, PathBuf};
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Checks, compiles and preflights every routine of a file, like `shovel check`.
+pub fn check(path: &Path) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
+    let mut ws = Workspace::new();
+    let checked = pipeline::check_file(&mut ws, path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let mut diagnostics = std::mem::take(&mut ws.diagnostics);
+    for routine in &checked.routines {
+        if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
+            diagnostics.push(diag);
+        }
+    }
+    diagnostics.sort_by_key(|d| (d.span.file, d.span.start));
+    (ws, checked.routines, diagnostics)
+}
+
+/// Checks a script given as text (written to a temporary file so `use` paths work).
+pub fn check_text(name: &str, text: &str) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
+    let dir = std::env::temp_dir().join(format!("shovel-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(format!("{name}.dig"));
+    std::fs::write(&path, text).expect("write temp script");
+    check(&path)
+}
+
+/// The routine of that name, checked, compiled and preflighted without any diagnostic.
+pub fn routine(path: &Path, name: &str) -> Routine {
+    let (ws, routines, diagnostics) = check(path);
+    assert!(
+        diagnostics.is_empty(),
+        "{} has diagnostics:\n{}",
+        path.display(),
+        shovel::cli::render::render_text(&ws.sources, &diagnostics, false)
+    );
+    routines
+        .into_iter()
+        .find(|r| r.name == name)
+        .unwrap_or_else(|| panic!("no routine `{name}` in {}", path.display()))
+}
