@@ -14,7 +14,9 @@ fn main() {
 /// A script of `routines` routines with their lets and a derived variant each: about 12 lines
 /// per routine.
 fn generated_script(routines: usize) -> String {
-    let mut text = String::from("use std::controllers::raic_paper;\n\ncontroller soft = raic_paper { stiffness: { linear: 600 N/m } };\n\n");
+    let mut text = String::from(
+        "use std::controllers::raic_paper;\n\ncontroller soft = raic_paper { stiffness: { linear: 600 N/m } };\n\n",
+    );
     for i in 0..routines {
         let x = 55 + (i % 16);
         let heading = 150 + (i % 61);

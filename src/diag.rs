@@ -124,7 +124,10 @@ mod tests {
 
     #[test]
     fn suggestion_finds_close_names_only() {
-        assert_eq!(suggest("raic_papr", ["raic_paper", "impedance_paper"]), Some("raic_paper"));
+        assert_eq!(
+            suggest("raic_papr", ["raic_paper", "impedance_paper"]),
+            Some("raic_paper")
+        );
         assert_eq!(suggest("cms", ["cm", "mm", "m"]), Some("cm"));
         assert_eq!(suggest("banana", ["cm", "mm"]), None);
         assert_eq!(edit_distance("kitten", "sitting"), 3);

@@ -62,19 +62,29 @@ pub fn check_file(ws: &mut Workspace, path: &Path) -> std::io::Result<CheckedFil
 /// Compiles a checked routine; a compile error becomes a diagnostic at the routine.
 pub fn compile_routine(routine: &Routine) -> Result<Trajectory, Diagnostic> {
     compile::compile(routine).map_err(|err| {
-        Diagnostic::error(routine.span, format!("routine `{}` cannot be compiled: {err}", routine.name))
-            .with_label("this routine")
+        Diagnostic::error(
+            routine.span,
+            format!("routine `{}` cannot be compiled: {err}", routine.name),
+        )
+        .with_label("this routine")
     })
 }
 
 /// Preflights a compiled trajectory from the given joints (the robot's current joints, or
 /// [`preflight::HOME`]); a failure becomes a diagnostic at the routine naming the first failing
 /// sample.
-pub fn preflight_routine(routine: &Routine, trajectory: &Trajectory, start: &Joints) -> Result<Passed, Diagnostic> {
+pub fn preflight_routine(
+    routine: &Routine,
+    trajectory: &Trajectory,
+    start: &Joints,
+) -> Result<Passed, Diagnostic> {
     preflight::preflight(&trajectory.samples, &routine.tool, &routine.cell, start).map_err(|failure| {
-        Diagnostic::error(routine.span, format!("preflight refuses routine `{}`: {failure}", routine.name))
-            .with_label("fails preflight")
-            .with_hint(preflight_hint(&failure.problem))
+        Diagnostic::error(
+            routine.span,
+            format!("preflight refuses routine `{}`: {failure}", routine.name),
+        )
+        .with_label("fails preflight")
+        .with_hint(preflight_hint(&failure.problem))
     })
 }
 

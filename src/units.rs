@@ -81,15 +81,29 @@ impl Dim {
         let mut up = Vec::new();
         let mut down = Vec::new();
         for (name, e) in parts {
-            let text = |e: i8| if e == 1 { name.to_string() } else { format!("{name}^{e}") };
+            let text = |e: i8| {
+                if e == 1 {
+                    name.to_string()
+                } else {
+                    format!("{name}^{e}")
+                }
+            };
             match e.cmp(&0) {
                 std::cmp::Ordering::Greater => up.push(text(e)),
                 std::cmp::Ordering::Less => down.push(text(-e)),
                 std::cmp::Ordering::Equal => {}
             }
         }
-        let up = if up.is_empty() { "1".to_string() } else { up.join("*") };
-        if down.is_empty() { up } else { format!("{up}/{}", down.join("/")) }
+        let up = if up.is_empty() {
+            "1".to_string()
+        } else {
+            up.join("*")
+        };
+        if down.is_empty() {
+            up
+        } else {
+            format!("{up}/{}", down.join("/"))
+        }
     }
 }
 
@@ -183,7 +197,10 @@ pub fn unit_atom(name: &str) -> Option<(f64, Dim)> {
 
 /// The spoken name of a unit symbol (`s` → "second"), for "`s` is the unit second".
 pub fn unit_long_name(symbol: &str) -> Option<&'static str> {
-    UNITS.iter().find(|(n, ..)| *n == symbol).map(|(_, name, ..)| *name)
+    UNITS
+        .iter()
+        .find(|(n, ..)| *n == symbol)
+        .map(|(_, name, ..)| *name)
 }
 
 /// What an unknown unit atom is reported as.
@@ -264,7 +281,7 @@ pub fn format_number(value: f64) -> String {
     if magnitude == 0.0 {
         return "0".to_string();
     }
-    let text = if !(1e-4..1e6).contains(&magnitude) {
+    if !(1e-4..1e6).contains(&magnitude) {
         format!("{value:.3e}")
     } else {
         let decimals = if magnitude >= 100.0 {
@@ -281,8 +298,7 @@ pub fn format_number(value: f64) -> String {
             text
         };
         if text == "-0" { "0".to_string() } else { text }
-    };
-    text
+    }
 }
 
 #[cfg(test)]
@@ -342,7 +358,10 @@ mod tests {
         ];
         for (text, scale, dim) in cases {
             let (got_scale, got_dim) = parse(text);
-            assert!((got_scale - scale).abs() <= 1e-15 * scale, "{text}: scale {got_scale}");
+            assert!(
+                (got_scale - scale).abs() <= 1e-15 * scale,
+                "{text}: scale {got_scale}"
+            );
             assert_eq!(got_dim, dim, "{text}");
         }
     }

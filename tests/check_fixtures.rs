@@ -31,7 +31,10 @@ fn expectations(text: &str) -> Vec<Expected> {
             } else if let Some(rest) = marker.strip_prefix("warning:") {
                 (Severity::Warning, rest)
             } else {
-                panic!("line {}: a marker reads `//~ error: text` or `//~ warning: text`", index + 1);
+                panic!(
+                    "line {}: a marker reads `//~ error: text` or `//~ warning: text`",
+                    index + 1
+                );
             };
             out.push(Expected {
                 line: index + 1,
@@ -52,8 +55,13 @@ fn fixtures_produce_exactly_the_marked_diagnostics() {
         .filter(|p| p.extension().is_some_and(|e| e == "dig"))
         .collect();
     paths.sort();
-    assert!(paths.len() >= 8, "expected the fixture set, found {}", paths.len());
+    assert!(
+        paths.len() >= 8,
+        "expected the fixture set, found {}",
+        paths.len()
+    );
     let mut failures = Vec::new();
+    let mut snapshots = Vec::new();
     for path in &paths {
         let text = std::fs::read_to_string(path).expect("read fixture");
         let (ws, _, diagnostics) = support::check(path);
@@ -73,7 +81,10 @@ fn fixtures_produce_exactly_the_marked_diagnostics() {
                 Some(i) => {
                     expected.remove(i);
                 }
-                None => unexpected.push(format!("{}:{line}: {:?}: {}", file.name, diag.severity, diag.message)),
+                None => unexpected.push(format!(
+                    "{}:{line}: {:?}: {}",
+                    file.name, diag.severity, diag.message
+                )),
             }
         }
         if !expected.is_empty() || !unexpected.is_empty() {
@@ -82,12 +93,20 @@ fn fixtures_produce_exactly_the_marked_diagnostics() {
                 path.display()
             ));
         }
-        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        // Paths differ between checkouts; the snapshot shows them relative to the repo.
+        snapshots.push((
+            name,
+            rendered.replace(&format!("{}/", support::repo().display()), ""),
+        ));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    for (name, shown) in snapshots {
         insta::with_settings!({ snapshot_path => "snapshots", prepend_module_to_snapshot => false }, {
-            // Paths differ between checkouts; the snapshot shows them relative to the repo.
-            let shown = rendered.replace(&format!("{}/", support::repo().display()), "");
             insta::assert_snapshot!(name, shown);
         });
     }
-    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }

@@ -43,7 +43,11 @@ fn check_of_the_library_succeeds() {
 fn check_of_a_bad_script_exits_1_and_names_file_line_and_column() {
     let run = Run::new(&["check", "--color", "never", "tests/fixtures/check/ranges.dig"]);
     assert_eq!(run.code(), 1);
-    assert!(run.stderr().contains("tests/fixtures/check/ranges.dig:"), "{}", run.stderr());
+    assert!(
+        run.stderr().contains("tests/fixtures/check/ranges.dig:"),
+        "{}",
+        run.stderr()
+    );
     assert!(run.stderr().contains("out of range"), "{}", run.stderr());
 }
 
@@ -96,9 +100,17 @@ fn plan_csv_has_the_contract_header_and_exact_values() {
 fn plan_json_holds_the_same_rows() {
     let out = std::env::temp_dir().join(format!("shovel-plan-{}.json", std::process::id()));
     let out_arg = out.display().to_string();
-    let run = Run::new(&["plan", "scripts/tutorial/01_first_scoop.dig", "--format", "json", "-o", &out_arg]);
+    let run = Run::new(&[
+        "plan",
+        "scripts/tutorial/01_first_scoop.dig",
+        "--format",
+        "json",
+        "-o",
+        &out_arg,
+    ]);
     assert_eq!(run.code(), 0, "{}", run.stderr());
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("json");
     let csv = Run::new(&["plan", "scripts/tutorial/01_first_scoop.dig"]).stdout();
     let rows = json.as_array().expect("array");
     assert_eq!(rows.len() + 1, csv.lines().count());
@@ -116,7 +128,11 @@ fn plan_needs_a_routine_name_when_the_file_has_several() {
     assert!(run.stderr().contains("--routine"), "{}", run.stderr());
     let run = Run::new(&["plan", "scripts/paper/obstacles.dig", "--routine", "rock_rn"]);
     assert_eq!(run.code(), 2);
-    assert!(run.stderr().contains("did you mean `rock_run`"), "{}", run.stderr());
+    assert!(
+        run.stderr().contains("did you mean `rock_run`"),
+        "{}",
+        run.stderr()
+    );
     let run = Run::new(&["plan", "scripts/paper/obstacles.dig", "--routine", "rock_run"]);
     assert_eq!(run.code(), 0, "{}", run.stderr());
 }
@@ -134,7 +150,10 @@ fn usage_errors_exit_2_and_missing_files_exit_1() {
 fn plan_warns_about_preflight_but_still_writes_the_plan() {
     let run = Run::new(&["plan", "--color", "never", "tests/fixtures/plan/unreachable.dig"]);
     assert_eq!(run.code(), 0, "{}", run.stderr());
-    assert!(run.stderr().contains("warning"), "{}", run.stderr());
-    assert!(run.stderr().contains("preflight"), "{}", run.stderr());
+    assert!(
+        run.stderr().starts_with("Warning: preflight refuses"),
+        "{}",
+        run.stderr()
+    );
     assert!(run.stdout().starts_with("t,x,y,z,qx,qy,qz,qw,phase\n"));
 }

@@ -22,17 +22,28 @@ fn every_script_in_the_library_checks_and_passes_preflight() {
     let files = collect_scripts(&[support::repo().join("scripts")]).expect("scripts/");
     assert!(files.len() >= 4, "found {} scripts", files.len());
     let routines: usize = files.iter().map(|f| assert_clean(f)).sum();
-    // primitives.dig alone holds the baseline and 12 sweep levels.
-    assert!(routines >= 13 + 2 + 3, "only {routines} routines checked");
+    // primitives.dig holds the baseline and 11 sweep levels, obstacles.dig 2, the tutorial 3.
+    assert!(routines >= 12 + 2 + 3, "only {routines} routines checked");
 }
 
 #[test]
-fn every_stdlib_file_checks() {
-    let files = collect_scripts(&[support::repo().join("stdlib")]).expect("stdlib/");
-    assert!(files.len() >= 4);
-    for file in files {
-        assert_clean(&file);
+fn every_stdlib_file_is_embedded_and_checks() {
+    let mut ws = shovel::check::scope::Workspace::new();
+    let embedded: Vec<usize> = (0..ws.modules.len()).filter(|&m| ws.modules[m].is_std).collect();
+    for &module in &embedded {
+        shovel::check::check_module(&mut ws, module);
     }
+    assert!(
+        ws.diagnostics.is_empty(),
+        "{}",
+        render_text(&ws.sources, &ws.diagnostics, false)
+    );
+    let on_disk = collect_scripts(&[support::repo().join("stdlib")]).expect("stdlib/");
+    assert_eq!(
+        on_disk.len(),
+        embedded.len(),
+        "every stdlib/*.dig file must be listed in check/stdlib.rs"
+    );
 }
 
 #[test]

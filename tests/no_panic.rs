@@ -17,11 +17,71 @@ fn check_text(text: &str) {
 }
 
 const FRAGMENTS: &[&str] = &[
-    "routine", "controller", "tool", "cell", "test", "let", "use", "std::controllers::raic_paper", "r", "x",
-    "depth", "=", "{", "}", "(", ")", ",", ":", ";", "::", "+", "-", "*", "/", "^", "%", "<=", ">", "off", "pi",
-    "7", "0.25", "1e-3", "1e999", "cm", "deg", "rad/s", "N*m/rad", "Hz", "\"s\"", "start", "penetrate",
-    "drag", "scoop", "swivel", "twist", "dive", "at", "heading", "attack", "speed", "amplitude", "frequency",
-    "curve", "close", "lift", "rate", "length", "// c\n", "/*", "*/", "\n", " ", "é", "\0",
+    "routine",
+    "controller",
+    "tool",
+    "cell",
+    "test",
+    "let",
+    "use",
+    "std::controllers::raic_paper",
+    "r",
+    "x",
+    "depth",
+    "=",
+    "{",
+    "}",
+    "(",
+    ")",
+    ",",
+    ":",
+    ";",
+    "::",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "%",
+    "<=",
+    ">",
+    "off",
+    "pi",
+    "7",
+    "0.25",
+    "1e-3",
+    "1e999",
+    "cm",
+    "deg",
+    "rad/s",
+    "N*m/rad",
+    "Hz",
+    "\"s\"",
+    "start",
+    "penetrate",
+    "drag",
+    "scoop",
+    "swivel",
+    "twist",
+    "dive",
+    "at",
+    "heading",
+    "attack",
+    "speed",
+    "amplitude",
+    "frequency",
+    "curve",
+    "close",
+    "lift",
+    "rate",
+    "length",
+    "// c\n",
+    "/*",
+    "*/",
+    "\n",
+    " ",
+    "é",
+    "\0",
 ];
 
 fn fragments() -> impl Strategy<Value = String> {
@@ -30,16 +90,30 @@ fn fragments() -> impl Strategy<Value = String> {
 
 /// A valid routine with one random field value substituted: reaches deep into the checker.
 fn mutated_routine() -> impl Strategy<Value = String> {
-    (prop::sample::select(FRAGMENTS), prop::sample::select(FRAGMENTS), 0usize..8).prop_map(|(a, b, slot)| {
-        let mut values = ["(0.62 m, 0 m, -0.10 m)", "180 deg", "150 deg", "7 cm", "25 cm", "30 deg", "10 cm", "0.5"]
+    (
+        prop::sample::select(FRAGMENTS),
+        prop::sample::select(FRAGMENTS),
+        0usize..8,
+    )
+        .prop_map(|(a, b, slot)| {
+            let mut values = [
+                "(0.62 m, 0 m, -0.10 m)",
+                "180 deg",
+                "150 deg",
+                "7 cm",
+                "25 cm",
+                "30 deg",
+                "10 cm",
+                "0.5",
+            ]
             .map(String::from);
-        values[slot] = format!("{a} {b}");
-        format!(
-            "routine r {{ start {{ at: {}, heading: {} }}, penetrate {{ attack: {}, depth: {} }}, \
+            values[slot] = format!("{a} {b}");
+            format!(
+                "routine r {{ start {{ at: {}, heading: {} }}, penetrate {{ attack: {}, depth: {} }}, \
              drag {{ length: {} }}, scoop {{ close: {}, lift: {} }}, dive {{ curve: {} }} }}",
-            values[0], values[1], values[2], values[3], values[4], values[5], values[6], values[7]
-        )
-    })
+                values[0], values[1], values[2], values[3], values[4], values[5], values[6], values[7]
+            )
+        })
 }
 
 proptest! {

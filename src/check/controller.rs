@@ -21,8 +21,11 @@ pub fn read_controller(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Contr
         Some(NodeKind::Str(t)) if t == "impedance" => Some(ControllerKind::Impedance),
         _ => {
             diags.push(
-                Diagnostic::error(node.span, format!("controller `{name}` is neither `raic` nor `impedance`"))
-                    .with_hint("derive it from `raic`, `impedance` or another controller"),
+                Diagnostic::error(
+                    node.span,
+                    format!("controller `{name}` is neither `raic` nor `impedance`"),
+                )
+                .with_hint("derive it from `raic`, `impedance` or another controller"),
             );
             None
         }
@@ -40,8 +43,18 @@ pub fn read_controller(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Contr
             })
         })
     };
-    let stiffness = gain(&mut f, "stiffness", (Dim::LINEAR_STIFFNESS, Dim::ANGULAR_STIFFNESS), diags);
-    let damping = gain(&mut f, "damping", (Dim::LINEAR_DAMPING, Dim::ANGULAR_DAMPING), diags);
+    let stiffness = gain(
+        &mut f,
+        "stiffness",
+        (Dim::LINEAR_STIFFNESS, Dim::ANGULAR_STIFFNESS),
+        diags,
+    );
+    let damping = gain(
+        &mut f,
+        "damping",
+        (Dim::LINEAR_DAMPING, Dim::ANGULAR_DAMPING),
+        diags,
+    );
     let limits = f.block("limits", diags).and_then(|(m, span)| {
         let mut g = Fields::new(owner("limits"), m, span);
         let force = g.quantity("force", Dim::FORCE, POSITIVE, diags);
@@ -53,7 +66,10 @@ pub fn read_controller(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Contr
         let (m, span) = match f.node(key) {
             // Standard impedance has no bands: D = F = I.
             None if kind == Some(ControllerKind::Impedance) => {
-                return Some(Band { cutoff: 0.0, band: 1.0 });
+                return Some(Band {
+                    cutoff: 0.0,
+                    band: 1.0,
+                });
             }
             _ => f.block(key, diags)?,
         };

@@ -65,9 +65,16 @@ pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
         let depth = g.quantity("depth", Dim::LENGTH, POSITIVE, diags);
         g.finish(diags);
         let (x, y, surface, depth) = (x?, y?, surface?, depth?);
-        Some((Vector3::new(x.0, y.0, surface - depth), Vector3::new(x.1, y.1, surface)))
+        Some((
+            Vector3::new(x.0, y.0, surface - depth),
+            Vector3::new(x.1, y.1, surface),
+        ))
     });
-    let pair = |f: &mut Fields<'_>, key: &'static str, dims: (Dim, Dim), names: (&'static str, &'static str), diags: &mut Vec<Diagnostic>| {
+    let pair = |f: &mut Fields<'_>,
+                key: &'static str,
+                dims: (Dim, Dim),
+                names: (&'static str, &'static str),
+                diags: &mut Vec<Diagnostic>| {
         f.block(key, diags).and_then(|(m, span)| {
             let mut g = Fields::new(owner(key), m, span);
             let a = g.quantity(names.0, dims.0, POSITIVE, diags);
@@ -76,8 +83,20 @@ pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
             Some((a?, b?))
         })
     };
-    let limits = pair(&mut f, "limits", (Dim::FORCE, Dim::TORQUE), ("force", "torque"), diags);
-    let speed = pair(&mut f, "speed", (Dim::SPEED, Dim::ANGULAR_RATE), ("linear", "angular"), diags);
+    let limits = pair(
+        &mut f,
+        "limits",
+        (Dim::FORCE, Dim::TORQUE),
+        ("force", "torque"),
+        diags,
+    );
+    let speed = pair(
+        &mut f,
+        "speed",
+        (Dim::SPEED, Dim::ANGULAR_RATE),
+        ("linear", "angular"),
+        diags,
+    );
     let accel = pair(
         &mut f,
         "acceleration",
@@ -87,7 +106,12 @@ pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
     );
     let joints = f.block("joints", diags).and_then(|(m, span)| {
         let mut g = Fields::new(owner("joints"), m, span);
-        let limit = g.quantity("limit", Dim::ANGLE, &[Bound::Above(0.0), Bound::AtMost(2.0 * PI + 1e-12)], diags);
+        let limit = g.quantity(
+            "limit",
+            Dim::ANGLE,
+            &[Bound::Above(0.0), Bound::AtMost(2.0 * PI + 1e-12)],
+            diags,
+        );
         let speed = g.quantity("speed", Dim::ANGULAR_RATE, POSITIVE, diags);
         g.finish(diags);
         Some((limit?, speed?))

@@ -82,8 +82,10 @@ impl Workspace {
                 }
             }
             ExprKind::Binary(op, left, right) => {
-                let (Some(l), Some(r)) = (self.eval_quantity(module, left), self.eval_quantity(module, right))
-                else {
+                let (Some(l), Some(r)) = (
+                    self.eval_quantity(module, left),
+                    self.eval_quantity(module, right),
+                ) else {
                     return Evaluated::Error;
                 };
                 self.binary(*op, l, r, expr, left.span, right.span)
@@ -101,7 +103,15 @@ impl Workspace {
         }
     }
 
-    fn binary(&mut self, op: BinaryOp, l: Quantity, r: Quantity, expr: &Expr, left: Span, right: Span) -> Evaluated {
+    fn binary(
+        &mut self,
+        op: BinaryOp,
+        l: Quantity,
+        r: Quantity,
+        expr: &Expr,
+        left: Span,
+        right: Span,
+    ) -> Evaluated {
         let result = match op {
             BinaryOp::Add | BinaryOp::Sub => {
                 if l.dim != r.dim {
@@ -114,7 +124,11 @@ impl Workspace {
                     );
                     return Evaluated::Error;
                 }
-                let value = if op == BinaryOp::Add { l.value + r.value } else { l.value - r.value };
+                let value = if op == BinaryOp::Add {
+                    l.value + r.value
+                } else {
+                    l.value - r.value
+                };
                 Quantity::new(value, l.dim)
             }
             BinaryOp::Mul => Quantity::new(l.value * r.value, l.dim * r.dim),
@@ -128,8 +142,9 @@ impl Workspace {
             }
         };
         if !result.value.is_finite() {
-            self.diagnostics
-                .push(Diagnostic::error(expr.span, "the result is not a finite number").with_label("overflows"));
+            self.diagnostics.push(
+                Diagnostic::error(expr.span, "the result is not a finite number").with_label("overflows"),
+            );
             return Evaluated::Error;
         }
         Evaluated::Quantity(result)

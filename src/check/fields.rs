@@ -76,7 +76,13 @@ impl<'a> Fields<'a> {
     }
 
     /// A required quantity of dimension `dim` within `bounds`.
-    pub fn quantity(&mut self, key: &'a str, dim: Dim, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+    pub fn quantity(
+        &mut self,
+        key: &'a str,
+        dim: Dim,
+        bounds: &[Bound],
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<f64> {
         let Some(node) = self.node(key) else {
             self.missing(key, &dim.describe(), diags);
             return None;
@@ -86,14 +92,25 @@ impl<'a> Fields<'a> {
     }
 
     /// A frequency field: `rad/s` is ω, `Hz` is cycles per second (ω = 2π f).
-    pub fn angular_rate(&mut self, key: &'a str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+    pub fn angular_rate(
+        &mut self,
+        key: &'a str,
+        bounds: &[Bound],
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<f64> {
         let Some(node) = self.node(key) else {
             self.missing(key, "a frequency in rad/s or Hz", diags);
             return None;
         };
         let q = expect_quantity(node, key, &[Dim::ANGULAR_RATE, Dim::FREQUENCY], diags)?;
         let omega = q.as_angular_rate()?;
-        check_bounds(Quantity::new(omega, Dim::ANGULAR_RATE), node.span, key, bounds, diags)
+        check_bounds(
+            Quantity::new(omega, Dim::ANGULAR_RATE),
+            node.span,
+            key,
+            bounds,
+            diags,
+        )
     }
 
     /// A point `(x, y, z)` of dimension `dim`.
@@ -108,8 +125,11 @@ impl<'a> Fields<'a> {
         if values[0] >= values[1] {
             let span = self.map.get(key).map_or(self.span, |n| n.span);
             diags.push(
-                Diagnostic::error(span, format!("`{key}` must be written `(min, max)` with min below max"))
-                    .with_label("min is not below max"),
+                Diagnostic::error(
+                    span,
+                    format!("`{key}` must be written `(min, max)` with min below max"),
+                )
+                .with_label("min is not below max"),
             );
             return None;
         }
@@ -137,8 +157,11 @@ impl<'a> Fields<'a> {
             NodeKind::Error => None,
             NodeKind::Tuple(items) => {
                 diags.push(
-                    Diagnostic::error(node.span, format!("`{key}` needs {len} values {shape}, found {}", items.len()))
-                        .with_label(format!("{} values", items.len())),
+                    Diagnostic::error(
+                        node.span,
+                        format!("`{key}` needs {len} values {shape}, found {}", items.len()),
+                    )
+                    .with_label(format!("{} values", items.len())),
                 );
                 None
             }
@@ -146,7 +169,14 @@ impl<'a> Fields<'a> {
                 diags.push(
                     Diagnostic::error(node.span, format!("`{key}` needs a tuple {shape}"))
                         .with_label("not a tuple")
-                        .with_hint(format!("write e.g. `{key}: {}`", if len == 3 { "(0.62 m, 0 m, -0.10 m)" } else { "(0.15 m, 0.75 m)" })),
+                        .with_hint(format!(
+                            "write e.g. `{key}: {}`",
+                            if len == 3 {
+                                "(0.62 m, 0 m, -0.10 m)"
+                            } else {
+                                "(0.15 m, 0.75 m)"
+                            }
+                        )),
                 );
                 None
             }
@@ -164,7 +194,8 @@ impl<'a> Fields<'a> {
             None if node.kind == NodeKind::Error => None,
             None => {
                 diags.push(
-                    Diagnostic::error(node.span, format!("`{key}` needs a block `{{ ... }}`")).with_label("not a block"),
+                    Diagnostic::error(node.span, format!("`{key}` needs a block `{{ ... }}`"))
+                        .with_label("not a block"),
                 );
                 None
             }
@@ -177,14 +208,24 @@ impl<'a> Fields<'a> {
             if self.used.contains(&entry.key.as_str()) {
                 continue;
             }
-            let mut diag = Diagnostic::error(entry.key_span, format!("{} has no field `{}`", self.owner, entry.key))
-                .with_label("unknown field");
+            let mut diag = Diagnostic::error(
+                entry.key_span,
+                format!("{} has no field `{}`", self.owner, entry.key),
+            )
+            .with_label("unknown field");
             match suggest(&entry.key, self.used.iter().copied()) {
                 Some(s) => diag = diag.with_hint(format!("did you mean `{s}`?")),
                 None => {
                     let mut known = self.used.clone();
                     known.dedup();
-                    diag = diag.with_hint(format!("fields: {}", known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")));
+                    diag = diag.with_hint(format!(
+                        "fields: {}",
+                        known
+                            .iter()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
                 }
             }
             diags.push(diag);
@@ -193,7 +234,12 @@ impl<'a> Fields<'a> {
 }
 
 /// The quantity of a node if it has one of `dims`; otherwise a diagnostic naming both.
-pub fn expect_quantity(node: &Node, key: &str, dims: &[Dim], diags: &mut Vec<Diagnostic>) -> Option<Quantity> {
+pub fn expect_quantity(
+    node: &Node,
+    key: &str,
+    dims: &[Dim],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Quantity> {
     match &node.kind {
         NodeKind::Quantity(q) if dims.contains(&q.dim) => Some(*q),
         NodeKind::Quantity(q) => {
@@ -202,12 +248,15 @@ pub fn expect_quantity(node: &Node, key: &str, dims: &[Dim], diags: &mut Vec<Dia
         }
         NodeKind::Error => None,
         NodeKind::Off => {
-            diags.push(Diagnostic::error(node.span, format!("`{key}` cannot be `off`")).with_label("needs a value"));
+            diags.push(
+                Diagnostic::error(node.span, format!("`{key}` cannot be `off`")).with_label("needs a value"),
+            );
             None
         }
         _ => {
             diags.push(
-                Diagnostic::error(node.span, format!("`{key}` needs {}", describe_dims(dims))).with_label("not a quantity"),
+                Diagnostic::error(node.span, format!("`{key}` needs {}", describe_dims(dims)))
+                    .with_label("not a quantity"),
             );
             None
         }
@@ -229,20 +278,37 @@ fn wrong_dimension(span: Span, key: &str, expected: &[Dim], found: Dim) -> Diagn
     };
     let mut diag = Diagnostic::error(
         span,
-        format!("`{key}` expects {}, found {}", describe_dims(expected), found.describe()),
+        format!(
+            "`{key}` expects {}, found {}",
+            describe_dims(expected),
+            found.describe()
+        ),
     )
     .with_label(found.describe());
     if !example.is_empty() {
-        diag = diag.with_hint(format!("give {} with its unit, {example}", describe_dims(expected)));
+        diag = diag.with_hint(format!(
+            "give {} with its unit, {example}",
+            describe_dims(expected)
+        ));
     }
     diag
 }
 
-fn check_bounds(q: Quantity, span: Span, key: &str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+fn check_bounds(
+    q: Quantity,
+    span: Span,
+    key: &str,
+    bounds: &[Bound],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<f64> {
     if bounds.iter().all(|b| b.holds(q.value)) {
         return Some(q.value);
     }
-    let range = bounds.iter().map(|b| b.describe(q.dim)).collect::<Vec<_>>().join(" and ");
+    let range = bounds
+        .iter()
+        .map(|b| b.describe(q.dim))
+        .collect::<Vec<_>>()
+        .join(" and ");
     diags.push(
         Diagnostic::error(span, format!("`{key}` is {q}, but it must be {range}")).with_label("out of range"),
     );
@@ -251,5 +317,11 @@ fn check_bounds(q: Quantity, span: Span, key: &str, bounds: &[Bound], diags: &mu
 
 /// Whether a part is switched off (`swivel: off`).
 pub fn is_off(node: Option<&Node>) -> bool {
-    matches!(node, Some(Node { kind: NodeKind::Off, .. }))
+    matches!(
+        node,
+        Some(Node {
+            kind: NodeKind::Off,
+            ..
+        })
+    )
 }

@@ -56,8 +56,11 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
     let before = diags.len();
     for entry in &map.entries {
         if !PARTS.iter().any(|(p, _)| *p == entry.key) {
-            let mut diag = Diagnostic::error(entry.key_span, format!("routine `{name}` has no part `{}`", entry.key))
-                .with_label("unknown part");
+            let mut diag = Diagnostic::error(
+                entry.key_span,
+                format!("routine `{name}` has no part `{}`", entry.key),
+            )
+            .with_label("unknown part");
             if let Some(s) = suggest(&entry.key, PARTS.iter().map(|(p, _)| *p)) {
                 diag = diag.with_hint(format!("did you mean `{s}`?"));
             }
@@ -73,14 +76,14 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
                     .with_hint(format!("every routine needs one `start`, one `penetrate` and one `scoop`; add `{part} {{ ... }}`")),
             );
         }
-        if let Some(node) = node.filter(|n| n.kind == NodeKind::Off) {
-            if *required || matches!(*part, "controller" | "tool" | "cell") {
-                diags.push(
-                    Diagnostic::error(node.span, format!("`{part}` cannot be `off`"))
-                        .with_label("required")
-                        .with_hint("only `drag`, `swivel`, `twist` and `dive` can be switched off"),
-                );
-            }
+        if let Some(node) = node.filter(|n| n.kind == NodeKind::Off)
+            && (*required || matches!(*part, "controller" | "tool" | "cell"))
+        {
+            diags.push(
+                Diagnostic::error(node.span, format!("`{part}` cannot be `off`"))
+                    .with_label("required")
+                    .with_hint("only `drag`, `swivel`, `twist` and `dive` can be switched off"),
+            );
         }
     }
 
@@ -99,7 +102,12 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
         })
     });
     let penetrate = part(map, "penetrate", diags).and_then(|mut f| {
-        let attack = f.quantity("attack", Dim::ANGLE, &[Bound::Above(FRAC_PI_2), Bound::Below(PI)], diags);
+        let attack = f.quantity(
+            "attack",
+            Dim::ANGLE,
+            &[Bound::Above(FRAC_PI_2), Bound::Below(PI)],
+            diags,
+        );
         let depth = f.quantity("depth", Dim::LENGTH, &[Bound::Above(0.0)], diags);
         let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
         f.finish(diags);
@@ -119,7 +127,12 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
         })
     });
     let scoop = part(map, "scoop", diags).and_then(|mut f| {
-        let close = f.quantity("close", Dim::ANGLE, &[Bound::AtLeast(-FRAC_PI_2), Bound::AtMost(FRAC_PI_2)], diags);
+        let close = f.quantity(
+            "close",
+            Dim::ANGLE,
+            &[Bound::AtLeast(-FRAC_PI_2), Bound::AtMost(FRAC_PI_2)],
+            diags,
+        );
         let lift = f.quantity("lift", Dim::LENGTH, &[Bound::Above(0.0)], diags);
         let mut rate_bounds = vec![Bound::Above(0.0)];
         rate_bounds.extend(limits.map(|c| Bound::AtMost(c.max_rate)));
@@ -136,7 +149,12 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
     let swivel = optional_part(map, "swivel", diags).map(|f| oscillation(f, diags));
     let twist = optional_part(map, "twist", diags).map(|f| oscillation(f, diags));
     let dive = optional_part(map, "dive", diags).map(|mut f| {
-        let curve = f.quantity("curve", Dim::NONE, &[Bound::AtLeast(0.0), Bound::AtMost(1.0)], diags);
+        let curve = f.quantity(
+            "curve",
+            Dim::NONE,
+            &[Bound::AtLeast(0.0), Bound::AtMost(1.0)],
+            diags,
+        );
         f.finish(diags);
         Some(Dive { curve: curve? })
     });
@@ -176,7 +194,12 @@ fn speed_bounds(cell: Option<&Cell>) -> Vec<Bound> {
 }
 
 fn oscillation(mut f: Fields<'_>, diags: &mut Vec<Diagnostic>) -> Option<Oscillation> {
-    let amplitude = f.quantity("amplitude", Dim::ANGLE, &[Bound::AtLeast(0.0), Bound::Below(FRAC_PI_2)], diags);
+    let amplitude = f.quantity(
+        "amplitude",
+        Dim::ANGLE,
+        &[Bound::AtLeast(0.0), Bound::Below(FRAC_PI_2)],
+        diags,
+    );
     let omega = f.angular_rate("frequency", &[Bound::Above(0.0)], diags);
     f.finish(diags);
     Some(Oscillation {

@@ -14,7 +14,15 @@ use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
 /// The kinds of item the language knows; `defaults` is the stdlib's own.
-pub const KINDS: &[&str] = &["controller", "routine", "terrain", "tool", "cell", "test", "defaults"];
+pub const KINDS: &[&str] = &[
+    "controller",
+    "routine",
+    "terrain",
+    "tool",
+    "cell",
+    "test",
+    "defaults",
+];
 
 /// Built-in roots a controller derives from.
 pub const CONTROLLER_TYPES: &[&str] = &["raic", "impedance"];
@@ -109,25 +117,34 @@ impl Workspace {
     /// Loads a script from disk (a `use "path";` or a command-line file).
     pub fn load_path(&mut self, path: &std::path::Path) -> std::io::Result<usize> {
         let file = self.sources.load(path)?;
-        let name = path.file_stem().map_or("script".into(), |s| s.to_string_lossy().into_owned());
+        let name = path
+            .file_stem()
+            .map_or("script".into(), |s| s.to_string_lossy().into_owned());
         Ok(self.load_module(file, &name, false))
     }
 
     fn add_definition(&mut self, module: usize, def: ast::Definition) {
-        if !KINDS.contains(&def.kind.name.as_str()) || (def.kind.name == "defaults" && !self.modules[module].is_std) {
+        if !KINDS.contains(&def.kind.name.as_str())
+            || (def.kind.name == "defaults" && !self.modules[module].is_std)
+        {
             let mut diag = Diagnostic::error(def.kind.span, format!("unknown item kind `{}`", def.kind.name))
                 .with_label("not an item kind");
             let kinds = KINDS.iter().copied().filter(|k| *k != "defaults");
             if let Some(s) = suggest(&def.kind.name, kinds) {
                 diag = diag.with_hint(format!("did you mean `{s}`?"));
             } else {
-                diag = diag.with_hint("items are `controller`, `routine`, `terrain`, `tool`, `cell` or `test`");
+                diag =
+                    diag.with_hint("items are `controller`, `routine`, `terrain`, `tool`, `cell` or `test`");
             }
             self.diagnostics.push(diag);
             return;
         }
         let m = &self.modules[module];
-        let previous = m.definitions.iter().find(|d| d.name.name == def.name.name).map(|d| d.name.span);
+        let previous = m
+            .definitions
+            .iter()
+            .find(|d| d.name.name == def.name.name)
+            .map(|d| d.name.span);
         let clashes_let = m.lets.get(&def.name.name).map(|(_, span)| *span);
         if let Some(first) = previous.or(clashes_let) {
             self.diagnostics.push(
@@ -144,9 +161,12 @@ impl Workspace {
         let name = &item.name.name;
         if let Some(long) = units::unit_long_name(name) {
             self.diagnostics.push(
-                Diagnostic::error(item.name.span, format!("`{name}` is the unit {long}; it cannot name a binding"))
-                    .with_label("a unit name")
-                    .with_hint("unit names are reserved; choose another name"),
+                Diagnostic::error(
+                    item.name.span,
+                    format!("`{name}` is the unit {long}; it cannot name a binding"),
+                )
+                .with_label("a unit name")
+                .with_hint("unit names are reserved; choose another name"),
             );
             return;
         }
@@ -160,7 +180,9 @@ impl Workspace {
             return;
         }
         let value = self.eval(module, &item.value);
-        self.modules[module].lets.insert(name.clone(), (value, item.name.span));
+        self.modules[module]
+            .lets
+            .insert(name.clone(), (value, item.name.span));
     }
 
     fn add_use(&mut self, module: usize, item: &ast::Use) {
@@ -180,16 +202,20 @@ impl Workspace {
     fn add_use_file(&mut self, module: usize, item: &ast::Use, path: &str, span: Span) {
         if path.ends_with(".rhai") {
             self.diagnostics.push(
-                Diagnostic::error(span, "Rhai primitives are not supported by this version of shovel")
-                    .with_label("a Rhai script")
-                    .with_hint("routines can use the built-in `swivel`, `twist` and `dive` parts"),
+                Diagnostic::error(
+                    span,
+                    "Rhai primitives are not supported by this version of shovel",
+                )
+                .with_label("a Rhai script")
+                .with_hint("routines can use the built-in `swivel`, `twist` and `dive` parts"),
             );
             return;
         }
         let Some(alias) = &item.alias else {
             self.diagnostics.push(
-                Diagnostic::error(item.span, "a file `use` needs a name")
-                    .with_hint(format!("write `use \"{path}\" as name;` and refer to its items as `name::item`")),
+                Diagnostic::error(item.span, "a file `use` needs a name").with_hint(format!(
+                    "write `use \"{path}\" as name;` and refer to its items as `name::item`"
+                )),
             );
             return;
         };
@@ -200,7 +226,9 @@ impl Workspace {
         };
         match self.load_path(&full) {
             Ok(target) => {
-                self.modules[module].uses.insert(alias.name.clone(), Binding::Module(target));
+                self.modules[module]
+                    .uses
+                    .insert(alias.name.clone(), Binding::Module(target));
             }
             Err(err) => self.diagnostics.push(
                 Diagnostic::error(span, format!("cannot read `{}`: {err}", full.display()))
@@ -211,11 +239,17 @@ impl Workspace {
     }
 
     fn std_module(&self, name: &str) -> Option<usize> {
-        self.std_modules.iter().copied().find(|&m| self.modules[m].name == name)
+        self.std_modules
+            .iter()
+            .copied()
+            .find(|&m| self.modules[m].name == name)
     }
 
     fn has_definition(&self, module: usize, name: &str) -> bool {
-        self.modules[module].definitions.iter().any(|d| d.name.name == name)
+        self.modules[module]
+            .definitions
+            .iter()
+            .any(|d| d.name.name == name)
     }
 
     /// `std::controllers::raic_paper`, `std::controllers`, `alias::item`.
@@ -225,9 +259,16 @@ impl Workspace {
             ["std", module_name, rest @ ..] => match self.std_module(module_name) {
                 Some(m) => (m, rest),
                 None => {
-                    let names: Vec<String> = self.std_modules.iter().map(|&m| self.modules[m].name.clone()).collect();
-                    let mut diag = Diagnostic::error(path.segments[1].span, format!("the stdlib has no module `{module_name}`"))
-                        .with_label("not a stdlib module");
+                    let names: Vec<String> = self
+                        .std_modules
+                        .iter()
+                        .map(|&m| self.modules[m].name.clone())
+                        .collect();
+                    let mut diag = Diagnostic::error(
+                        path.segments[1].span,
+                        format!("the stdlib has no module `{module_name}`"),
+                    )
+                    .with_label("not a stdlib module");
                     if let Some(s) = suggest(module_name, names.iter().map(String::as_str)) {
                         diag = diag.with_hint(format!("did you mean `std::{s}`?"));
                     } else {
@@ -237,17 +278,19 @@ impl Workspace {
                     return None;
                 }
             },
-            [alias, rest @ ..] if rest.len() == 1 => match self.modules[module].uses.get(*alias) {
-                Some(Binding::Module(m)) => (*m, rest),
-                _ => {
-                    self.diagnostics.push(
+            [alias, rest @ ..] if rest.len() == 1 => {
+                match self.modules[module].uses.get(*alias) {
+                    Some(Binding::Module(m)) => (*m, rest),
+                    _ => {
+                        self.diagnostics.push(
                         Diagnostic::error(path.segments[0].span, format!("`{alias}` is not a module"))
                             .with_label("no module of this name")
                             .with_hint("modules are `std::…` or a file brought in with `use \"file.dig\" as name;`"),
                     );
-                    return None;
+                        return None;
+                    }
                 }
-            },
+            }
             _ => {
                 self.diagnostics.push(
                     Diagnostic::error(path.span, format!("cannot resolve `{}`", path.text()))
@@ -258,13 +301,19 @@ impl Workspace {
         };
         match rest {
             [] => Some(Binding::Module(target_module)),
-            [item] if self.has_definition(target_module, item) => Some(Binding::Item(target_module, item.to_string())),
+            [item] if self.has_definition(target_module, item) => {
+                Some(Binding::Item(target_module, item.to_string()))
+            }
             [item] => {
-                let names: Vec<String> =
-                    self.modules[target_module].definitions.iter().map(|d| d.name.name.clone()).collect();
+                let names: Vec<String> = self.modules[target_module]
+                    .definitions
+                    .iter()
+                    .map(|d| d.name.name.clone())
+                    .collect();
                 let module_name = self.modules[target_module].name.clone();
-                let mut diag = Diagnostic::error(path.last().span, format!("`{module_name}` has no item `{item}`"))
-                    .with_label("not found");
+                let mut diag =
+                    Diagnostic::error(path.last().span, format!("`{module_name}` has no item `{item}`"))
+                        .with_label("not found");
                 if let Some(s) = suggest(item, names.iter().map(String::as_str)) {
                     diag = diag.with_hint(format!("did you mean `{s}`?"));
                 }
@@ -272,7 +321,10 @@ impl Workspace {
                 None
             }
             _ => {
-                self.diagnostics.push(Diagnostic::error(path.span, format!("cannot resolve `{}`", path.text())));
+                self.diagnostics.push(Diagnostic::error(
+                    path.span,
+                    format!("cannot resolve `{}`", path.text()),
+                ));
                 None
             }
         }
@@ -304,18 +356,28 @@ impl Workspace {
             return match binding {
                 Binding::Item(m, item) => self.item_or_failed(m, &item),
                 Binding::Module(_) => {
-                    self.diagnostics.push(Diagnostic::error(path.span, format!("`{name}` is a module, not a value")));
+                    self.diagnostics.push(Diagnostic::error(
+                        path.span,
+                        format!("`{name}` is a module, not a value"),
+                    ));
                     Lookup::Failed
                 }
             };
         }
-        if let Some(m) = self.std_modules.iter().copied().find(|&m| self.has_definition(m, name)) {
+        if let Some(m) = self
+            .std_modules
+            .iter()
+            .copied()
+            .find(|&m| self.has_definition(m, name))
+        {
             return self.item_or_failed(m, name);
         }
-        if let Some(m) = self.std_modules.iter().copied().find(|&m| self.modules[m].lets.contains_key(name)) {
-            if let Some((value, _)) = self.modules[m].lets.get(name) {
-                return Lookup::Value(value.clone());
-            }
+        let std_let = self
+            .std_modules
+            .iter()
+            .find_map(|&m| self.modules[m].lets.get(name));
+        if let Some((value, _)) = std_let {
+            return Lookup::Value(value.clone());
         }
         self.report_unknown_name(module, path);
         Lookup::Failed
@@ -339,10 +401,10 @@ impl Workspace {
         } else {
             Diagnostic::error(path.span, format!("unknown name `{name}`")).with_label("not defined")
         };
-        if units::unit_long_name(name).is_none() {
-            if let Some(s) = suggest(name, candidates.iter().map(String::as_str)) {
-                diag = diag.with_hint(format!("did you mean `{s}`?"));
-            }
+        if units::unit_long_name(name).is_none()
+            && let Some(s) = suggest(name, candidates.iter().map(String::as_str))
+        {
+            diag = diag.with_hint(format!("did you mean `{s}`?"));
         }
         self.diagnostics.push(diag);
     }
@@ -361,7 +423,11 @@ impl Workspace {
         if let Some(done) = self.resolved.get(&key) {
             return done.clone();
         }
-        let def = self.modules[module].definitions.iter().find(|d| d.name.name == name)?.clone();
+        let def = self.modules[module]
+            .definitions
+            .iter()
+            .find(|d| d.name.name == name)?
+            .clone();
         if !self.resolving.insert(key.clone()) {
             self.diagnostics.push(
                 Diagnostic::error(def.name.span, format!("`{name}` derives from itself"))
@@ -419,16 +485,31 @@ impl Workspace {
         let base_name = base.last().name.as_str();
         if kind == "controller" && base.segments.len() == 1 && CONTROLLER_TYPES.contains(&base_name) {
             let mut map = Map::default();
-            map.insert("type", base.span, Node::new(NodeKind::Str(base_name.to_string()), base.span));
+            map.insert(
+                "type",
+                base.span,
+                Node::new(NodeKind::Str(base_name.to_string()), base.span),
+            );
             return Some(Node::new(NodeKind::Map(map), base.span));
         }
         match self.lookup(module, base) {
             Lookup::Item(node) => match &node.kind {
-                NodeKind::Item { kind: base_kind, name, .. } if base_kind == kind => Some(node.clone()),
-                NodeKind::Item { kind: base_kind, name, .. } => {
+                NodeKind::Item {
+                    kind: base_kind,
+                    name,
+                    ..
+                } if base_kind == kind => Some(node.clone()),
+                NodeKind::Item {
+                    kind: base_kind,
+                    name,
+                    ..
+                } => {
                     self.diagnostics.push(
-                        Diagnostic::error(base.span, format!("a {kind} cannot derive from the {base_kind} `{name}`"))
-                            .with_label(format!("a {base_kind}")),
+                        Diagnostic::error(
+                            base.span,
+                            format!("a {kind} cannot derive from the {base_kind} `{name}`"),
+                        )
+                        .with_label(format!("a {base_kind}")),
                     );
                     None
                 }
@@ -474,12 +555,18 @@ impl Workspace {
             ast::Value::Derived { base, body, span } => match self.lookup(module, base) {
                 Lookup::Item(node) => {
                     let body = self.eval_block(module, body);
-                    Node { span: *span, ..merge(&node, &body) }
+                    Node {
+                        span: *span,
+                        ..merge(&node, &body)
+                    }
                 }
                 Lookup::Value(_) => {
                     self.diagnostics.push(
-                        Diagnostic::error(base.span, format!("`{}` is a value; only a named item takes overrides", base.text()))
-                            .with_label("not an item"),
+                        Diagnostic::error(
+                            base.span,
+                            format!("`{}` is a value; only a named item takes overrides", base.text()),
+                        )
+                        .with_label("not an item"),
                     );
                     Node::new(NodeKind::Error, *span)
                 }
@@ -500,14 +587,18 @@ impl Workspace {
                 NodeKind::Item { kind: k, .. } if k == kind => Some(node),
                 NodeKind::Item { kind: k, name, .. } => {
                     self.diagnostics.push(
-                        Diagnostic::error(path.span, format!("`{name}` is a {k}, not a {kind}")).with_label(format!("a {k}")),
+                        Diagnostic::error(path.span, format!("`{name}` is a {k}, not a {kind}"))
+                            .with_label(format!("a {k}")),
                     );
                     None
                 }
                 _ => None,
             },
             Lookup::Value(_) => {
-                self.diagnostics.push(Diagnostic::error(path.span, format!("`{}` is a value, not a {kind}", path.text())));
+                self.diagnostics.push(Diagnostic::error(
+                    path.span,
+                    format!("`{}` is a value, not a {kind}", path.text()),
+                ));
                 None
             }
             Lookup::Failed => None,

@@ -142,7 +142,10 @@ mod tests {
     use crate::units::Dim;
 
     fn q(value: f64) -> Node {
-        Node::new(NodeKind::Quantity(Quantity::new(value, Dim::LENGTH)), Span::default())
+        Node::new(
+            NodeKind::Quantity(Quantity::new(value, Dim::LENGTH)),
+            Span::default(),
+        )
     }
 
     fn map(entries: Vec<(&str, Node)>) -> Node {
@@ -172,9 +175,15 @@ mod tests {
         let base = map(vec![("swivel", map(vec![("amplitude", q(0.1))]))]);
         let off = map(vec![("swivel", Node::new(NodeKind::Off, Span::default()))]);
         let merged = merge(&base, &off);
-        assert_eq!(merged.fields().and_then(|f| f.get("swivel")).map(|n| &n.kind), Some(&NodeKind::Off));
+        assert_eq!(
+            merged.fields().and_then(|f| f.get("swivel")).map(|n| &n.kind),
+            Some(&NodeKind::Off)
+        );
         let revived = merge(&merged, &map(vec![("swivel", map(vec![("amplitude", q(0.2))]))]));
-        let swivel = revived.fields().and_then(|f| f.get("swivel")).and_then(Node::fields);
+        let swivel = revived
+            .fields()
+            .and_then(|f| f.get("swivel"))
+            .and_then(Node::fields);
         assert_eq!(swivel.and_then(|s| s.get("amplitude")), Some(&q(0.2)));
     }
 

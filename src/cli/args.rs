@@ -5,7 +5,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Debug, Parser)]
-#[command(name = "shovel", version, about = "Write, check, simulate and run robotic excavation routines")]
+#[command(
+    name = "shovel",
+    version,
+    about = "Write, check, simulate and run robotic excavation routines"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

@@ -39,7 +39,10 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
     let taken = std::mem::take(&mut ws.diagnostics);
     let diagnostics = sorted(&ws, taken);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count() + io_errors.len();
-    let warnings = diagnostics.iter().filter(|d| d.severity == Severity::Warning).count();
+    let warnings = diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Warning)
+        .count();
     match format {
         CheckFormat::Text => {
             eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
@@ -85,5 +88,9 @@ fn plural(n: usize) -> &'static str {
 }
 
 fn describe(paths: &[PathBuf]) -> String {
-    paths.iter().map(|p| format!("`{}`", p.display())).collect::<Vec<_>>().join(", ")
+    paths
+        .iter()
+        .map(|p| format!("`{}`", p.display()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -13,7 +13,13 @@ use crate::routine::Routine;
 use std::io::Write;
 use std::path::Path;
 
-pub fn run(file: &Path, routine: Option<&str>, format: PlanFormat, out: Option<&Path>, output: Output) -> i32 {
+pub fn run(
+    file: &Path,
+    routine: Option<&str>,
+    format: PlanFormat,
+    out: Option<&Path>,
+    output: Output,
+) -> i32 {
     let mut ws = Workspace::new();
     let checked = match pipeline::check_file(&mut ws, file) {
         Ok(checked) => checked,
@@ -68,19 +74,41 @@ pub fn run(file: &Path, routine: Option<&str>, format: PlanFormat, out: Option<&
     }
 }
 
-fn select<'a>(routines: &'a [Routine], names: &[String], wanted: Option<&str>, file: &Path) -> Result<&'a Routine, String> {
-    let list = || names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+fn select<'a>(
+    routines: &'a [Routine],
+    names: &[String],
+    wanted: Option<&str>,
+    file: &Path,
+) -> Result<&'a Routine, String> {
+    let list = || {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let name = match wanted {
         Some(name) => name,
         None => match names {
             [only] => only.as_str(),
             [] => return Err(format!("`{}` defines no routine", file.display())),
-            _ => return Err(format!("`{}` defines several routines ({}); choose one with --routine", file.display(), list())),
+            _ => {
+                return Err(format!(
+                    "`{}` defines several routines ({}); choose one with --routine",
+                    file.display(),
+                    list()
+                ));
+            }
         },
     };
     routines.iter().find(|r| r.name == name).ok_or_else(|| {
-        let hint = suggest(name, names.iter().map(String::as_str)).map_or(String::new(), |s| format!("; did you mean `{s}`?"));
-        format!("`{}` has no routine `{name}` (it has {}){hint}", file.display(), list())
+        let hint = suggest(name, names.iter().map(String::as_str))
+            .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+        format!(
+            "`{}` has no routine `{name}` (it has {}){hint}",
+            file.display(),
+            list()
+        )
     })
 }
 

@@ -21,13 +21,13 @@ fn render_one(sources: &SourceMap, diag: &Diagnostic, color: bool, out: &mut Vec
         Severity::Error => (ReportKind::Error, Color::Red),
         Severity::Warning => (ReportKind::Warning, Color::Yellow),
     };
-    let label = if diag.label.is_empty() { &diag.message } else { &diag.label };
+    let label = if diag.label.is_empty() {
+        &diag.message
+    } else {
+        &diag.label
+    };
     let mut report = Report::build(kind, (name(&diag.span), diag.span.range()))
-        .with_config(
-            Config::new()
-                .with_index_type(IndexType::Byte)
-                .with_color(color),
-        )
+        .with_config(Config::new().with_index_type(IndexType::Byte).with_color(color))
         .with_message(&diag.message)
         .with_label(
             Label::new((name(&diag.span), diag.span.range()))

@@ -49,14 +49,36 @@ pub struct Failure {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Problem {
     /// No IK solution: the flange pose is out of the arm's reach.
-    Unreachable { flange: Vector3<f64> },
+    Unreachable {
+        flange: Vector3<f64>,
+    },
     /// The only solutions are on another branch than the one followed so far.
-    BranchSwitch { joint: usize, jump: f64 },
-    JointLimit { joint: usize, value: f64, limit: f64 },
-    JointSpeed { joint: usize, speed: f64, limit: f64 },
-    OutsideBox { edge: Vector3<f64>, cell: String },
-    ToolSpeed { speed: f64, limit: f64 },
-    ToolRate { rate: f64, limit: f64 },
+    BranchSwitch {
+        joint: usize,
+        jump: f64,
+    },
+    JointLimit {
+        joint: usize,
+        value: f64,
+        limit: f64,
+    },
+    JointSpeed {
+        joint: usize,
+        speed: f64,
+        limit: f64,
+    },
+    OutsideBox {
+        edge: Vector3<f64>,
+        cell: String,
+    },
+    ToolSpeed {
+        speed: f64,
+        limit: f64,
+    },
+    ToolRate {
+        rate: f64,
+        limit: f64,
+    },
 }
 
 impl fmt::Display for Failure {
@@ -65,7 +87,7 @@ impl fmt::Display for Failure {
         match &self.problem {
             Problem::Unreachable { flange } => write!(
                 f,
-                "the arm cannot reach the pose: the flange would be at ({:.3}, {:.3}, {:.3}) m, {:.3} m from the base axis",
+                "the arm cannot reach the pose: the flange would be at ({:.3}, {:.3}, {:.3}) m, {:.3} m from the base axis (a UR5e reaches about 0.85 m)",
                 flange.x,
                 flange.y,
                 flange.z,
@@ -76,10 +98,16 @@ impl fmt::Display for Failure {
                 "the arm would have to switch IK branch: joint {joint} would jump by {jump:.3} rad in one period"
             ),
             Problem::JointLimit { joint, value, limit } => {
-                write!(f, "joint {joint} would be at {value:.3} rad; the limit is ±{limit:.3} rad")
+                write!(
+                    f,
+                    "joint {joint} would be at {value:.3} rad; the limit is ±{limit:.3} rad"
+                )
             }
             Problem::JointSpeed { joint, speed, limit } => {
-                write!(f, "joint {joint} would move at {speed:.3} rad/s; the limit is {limit:.3} rad/s")
+                write!(
+                    f,
+                    "joint {joint} would move at {speed:.3} rad/s; the limit is {limit:.3} rad/s"
+                )
             }
             Problem::OutsideBox { edge, cell } => write!(
                 f,
@@ -87,10 +115,16 @@ impl fmt::Display for Failure {
                 edge.x, edge.y, edge.z
             ),
             Problem::ToolSpeed { speed, limit } => {
-                write!(f, "the tool would move at {speed:.3} m/s; the cell's limit is {limit:.3} m/s")
+                write!(
+                    f,
+                    "the tool would move at {speed:.3} m/s; the cell's limit is {limit:.3} m/s"
+                )
             }
             Problem::ToolRate { rate, limit } => {
-                write!(f, "the tool would turn at {rate:.3} rad/s; the cell's limit is {limit:.3} rad/s")
+                write!(
+                    f,
+                    "the tool would turn at {rate:.3} rad/s; the cell's limit is {limit:.3} rad/s"
+                )
             }
         }
     }
@@ -99,7 +133,19 @@ impl fmt::Display for Failure {
 /// Checks the commanded poses (`samples`, one per period) for `tool` in `cell`, starting the IK
 /// branch search from `start` (the robot's current joints; [`HOME`] when unknown).
 pub fn preflight(samples: &[Sample], tool: &Tool, cell: &Cell, start: &Joints) -> Result<Passed, Failure> {
-    check_cartesian(samples, cell)?;
+    // Both checks run; the earlier failing sample is reported, the arm's at equal times (an
+    // unreachable pose says more than "outside the box").
+    let cartesian = check_cartesian(samples, cell);
+    match (check_joints(samples, tool, cell, start), cartesian) {
+        (Ok(passed), Ok(())) => Ok(passed),
+        (Err(arm), Err(box_or_speed)) if box_or_speed.t < arm.t => Err(box_or_speed),
+        (Err(arm), _) => Err(arm),
+        (Ok(_), Err(box_or_speed)) => Err(box_or_speed),
+    }
+}
+
+/// IK along the whole trajectory on the branch nearest `start` that gets through.
+fn check_joints(samples: &[Sample], tool: &Tool, cell: &Cell, start: &Joints) -> Result<Passed, Failure> {
     let Some(first) = samples.first() else {
         return Ok(Passed {
             joints: Vec::new(),
@@ -197,7 +243,10 @@ fn follow_branch(samples: &[Sample], tool: &Tool, cell: &Cell, first: Joints) ->
             for j in 0..6 {
                 let step = (q[j] - previous[j]).abs();
                 if step > BRANCH_JUMP {
-                    return Err(fail(Problem::BranchSwitch { joint: j + 1, jump: step }));
+                    return Err(fail(Problem::BranchSwitch {
+                        joint: j + 1,
+                        jump: step,
+                    }));
                 }
                 let speed = step / DT;
                 if speed > peak.0 {

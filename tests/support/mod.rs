@@ -16,7 +16,8 @@ pub fn repo() -> PathBuf {
 /// Checks, compiles and preflights every routine of a file, like `shovel check`.
 pub fn check(path: &Path) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
     let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let checked =
+        pipeline::check_file(&mut ws, path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     let mut diagnostics = std::mem::take(&mut ws.diagnostics);
     for routine in &checked.routines {
         if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
