@@ -56,16 +56,38 @@ fn parse_and_check_5000_lines(bencher: divan::Bencher) {
 
 #[divan::bench(sample_count = 50)]
 fn compile_and_preflight_paper_routine(bencher: divan::Bencher) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/obstacles.dig");
-    let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, &path).expect("readable");
-    let routine = checked
-        .routines
-        .into_iter()
-        .find(|r| r.name == "rock_run")
-        .expect("rock_run");
+    let routine = paper_routine();
     bencher.bench(|| {
         let (trajectory, passed) = pipeline::compile_and_preflight(&routine, &HOME).expect("passes");
         (trajectory.len(), passed.joints.len())
     });
+}
+
+/// The parser's share of `parse_and_check_5000_lines`.
+#[divan::bench(sample_count = 20)]
+fn parse_5000_lines(bencher: divan::Bencher) {
+    let text = generated_script(420);
+    bencher.bench(|| {
+        let (file, diagnostics) = shovel::parse::parse_file(shovel::source::FileId(0), &text);
+        assert!(diagnostics.is_empty());
+        file.items.len()
+    });
+}
+
+fn paper_routine() -> shovel::routine::Routine {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/obstacles.dig");
+    let mut ws = Workspace::new();
+    let checked = pipeline::check_file(&mut ws, &path).expect("readable");
+    checked
+        .routines
+        .into_iter()
+        .find(|r| r.name == "rock_run")
+        .expect("rock_run")
+}
+
+/// The compiler's share of `compile_and_preflight_paper_routine`.
+#[divan::bench(sample_count = 50)]
+fn compile_paper_routine(bencher: divan::Bencher) {
+    let routine = paper_routine();
+    bencher.bench(|| shovel::compile::compile(&routine).expect("compiles").len());
 }

@@ -102,9 +102,11 @@ fn preflight_hint(problem: &preflight::Problem) -> String {
     }
 }
 
-/// Compile and preflight: what `check` runs on every routine.
+/// Compile and preflight: what `check` runs on every routine. The trajectory comes back
+/// carrying the joint path preflight proved.
 pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<(Trajectory, Passed), Diagnostic> {
-    let trajectory = compile_routine(routine)?;
+    let mut trajectory = compile_routine(routine)?;
     let passed = preflight_routine(routine, &trajectory, start)?;
+    trajectory.joints.clone_from(&passed.joints);
     Ok((trajectory, passed))
 }

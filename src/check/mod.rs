@@ -14,7 +14,6 @@ pub mod stdlib;
 pub mod tree;
 
 use crate::diag::Diagnostic;
-use crate::parse::ast::Definition;
 use crate::routine::Routine;
 use scope::Workspace;
 use tree::{Map, Node, NodeKind};
@@ -43,14 +42,18 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
 
 /// Checks every item a module defines; returns its routines (those that checked cleanly).
 pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
-    let definitions: Vec<Definition> = ws.modules[module].definitions.clone();
+    let definitions: Vec<(String, String)> = ws.modules[module]
+        .definitions
+        .iter()
+        .map(|d| (d.kind.name.clone(), d.name.name.clone()))
+        .collect();
     let mut routines = Vec::new();
-    for def in definitions {
-        let Some(node) = ws.resolve_item(module, &def.name.name) else {
+    for (kind, name) in definitions {
+        let Some(node) = ws.resolve_item(module, &name) else {
             continue;
         };
         let mut diags: Vec<Diagnostic> = Vec::new();
-        match def.kind.name.as_str() {
+        match kind.as_str() {
             "routine" => {
                 if let Some(r) = finish_routine(ws, &node) {
                     routines.push(r);

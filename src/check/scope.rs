@@ -35,6 +35,8 @@ pub struct Module {
     pub name: String,
     pub is_std: bool,
     pub definitions: Vec<ast::Definition>,
+    /// Index of each definition by name.
+    by_name: HashMap<String, usize>,
     lets: HashMap<String, (Evaluated, Span)>,
     uses: HashMap<String, Binding>,
 }
@@ -43,6 +45,12 @@ pub struct Module {
 enum Binding {
     Item(usize, String),
     Module(usize),
+}
+
+impl Module {
+    pub fn definition(&self, name: &str) -> Option<&ast::Definition> {
+        self.by_name.get(name).map(|&i| &self.definitions[i])
+    }
 }
 
 /// What a name stands for.
@@ -101,6 +109,7 @@ impl Workspace {
             name: name.to_string(),
             is_std,
             definitions: Vec::new(),
+            by_name: HashMap::new(),
             lets: HashMap::new(),
             uses: HashMap::new(),
         });
@@ -140,11 +149,7 @@ impl Workspace {
             return;
         }
         let m = &self.modules[module];
-        let previous = m
-            .definitions
-            .iter()
-            .find(|d| d.name.name == def.name.name)
-            .map(|d| d.name.span);
+        let previous = m.definition(&def.name.name).map(|d| d.name.span);
         let clashes_let = m.lets.get(&def.name.name).map(|(_, span)| *span);
         if let Some(first) = previous.or(clashes_let) {
             self.diagnostics.push(
@@ -154,7 +159,9 @@ impl Workspace {
             );
             return;
         }
-        self.modules[module].definitions.push(def);
+        let m = &mut self.modules[module];
+        m.by_name.insert(def.name.name.clone(), m.definitions.len());
+        m.definitions.push(def);
     }
 
     fn add_let(&mut self, module: usize, item: &ast::Let) {
@@ -246,10 +253,7 @@ impl Workspace {
     }
 
     fn has_definition(&self, module: usize, name: &str) -> bool {
-        self.modules[module]
-            .definitions
-            .iter()
-            .any(|d| d.name.name == name)
+        self.modules[module].by_name.contains_key(name)
     }
 
     /// `std::controllers::raic_paper`, `std::controllers`, `alias::item`.
@@ -423,11 +427,7 @@ impl Workspace {
         if let Some(done) = self.resolved.get(&key) {
             return done.clone();
         }
-        let def = self.modules[module]
-            .definitions
-            .iter()
-            .find(|d| d.name.name == name)?
-            .clone();
+        let def = self.modules[module].definition(name)?.clone();
         if !self.resolving.insert(key.clone()) {
             self.diagnostics.push(
                 Diagnostic::error(def.name.span, format!("`{name}` derives from itself"))
@@ -609,5 +609,50 @@ impl Workspace {
     pub fn std_item(&mut self, module_name: &str, name: &str) -> Option<Node> {
         let m = self.std_module(module_name)?;
         self.resolve_item(m, name)
+    }
+}
+
+impl Workspace {
+    /// A value written outside any script — `--set swivel.amplitude=pi/8 rad`, `--controller`
+    /// overrides — parsed and evaluated with the stdlib in scope. `origin` names it in
+    /// diagnostics (e.g. `--set swivel.amplitude`); problems go to `self.diagnostics`.
+    pub fn eval_text(&mut self, origin: &str, text: &str) -> Option<Node> {
+        // Names resolve as in an empty script: the stdlib only.
+        let scope = self.sources.add("<command line>", None, "");
+        let module = self.load_module(scope, "command line", false);
+        let file = self.sources.add(origin, None, text);
+        match parse::parse_value(file, text) {
+            Ok(value) => {
+                let before = self.diagnostics.len();
+                let node = self.eval_value(module, &value);
+                (self.diagnostics.len() == before).then_some(node)
+            }
+            Err(mut diagnostics) => {
+                self.diagnostics.append(&mut diagnostics);
+                None
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::units::{Dim, Quantity};
+
+    #[test]
+    fn command_line_values_evaluate_with_units_and_stdlib_names() {
+        let mut ws = Workspace::new();
+        let node = ws.eval_text("--set swivel.amplitude", "pi/8 rad");
+        let expected = Quantity::new(std::f64::consts::PI / 8.0, Dim::ANGLE);
+        assert_eq!(node.map(|n| n.kind), Some(NodeKind::Quantity(expected)));
+        let node = ws.eval_text(
+            "--set controller",
+            "raic_paper { stiffness: { linear: 600 N/m } }",
+        );
+        assert!(matches!(node.map(|n| n.kind), Some(NodeKind::Item { name, .. }) if name == "raic_paper"));
+        assert!(ws.diagnostics.is_empty());
+        assert_eq!(ws.eval_text("--set dive.curve", "0.5 cms"), None);
+        assert!(ws.diagnostics[0].message.contains("unknown unit `cms`"));
     }
 }

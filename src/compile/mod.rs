@@ -183,6 +183,7 @@ pub fn compile_with(routine: &Routine, extra: &[&dyn Modifier]) -> Result<Trajec
         },
         arc_length: out.arc_length,
         tool: routine.tool.clone(),
+        joints: Vec::new(),
     })
 }
 

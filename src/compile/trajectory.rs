@@ -1,8 +1,10 @@
 //! The compiler's output: the scoop-tip pose every control period, labelled with its phase.
 //! Everything later stages need travels with it — phase times, the edge's cumulative arc length
-//! (for completion %), the tool geometry — so the loop, preflight and recording read one value.
+//! (for completion %), the tool geometry and, once preflight has passed, the joint path — so the
+//! loop, preflight and recording read one value.
 
 use crate::geometry::Pose;
+use crate::robot::ur5e::Joints;
 use crate::routine::Tool;
 use serde::Serialize;
 
@@ -64,6 +66,9 @@ pub struct Trajectory {
     /// Cumulative path length of the cutting edge at each sample (m), starting at 0.
     pub arc_length: Vec<f64>,
     pub tool: Tool,
+    /// The arm's joints at each sample, as preflight proved them (empty until it has run):
+    /// the IK branch the approach move must bring the arm onto.
+    pub joints: Vec<Joints>,
 }
 
 impl Trajectory {

@@ -188,6 +188,14 @@ fn check_joints(samples: &[Sample], tool: &Tool, cell: &Cell, start: &Joints) ->
     }))
 }
 
+/// Largest joint difference, each taken modulo 2π into [−π, π].
+fn wrapped_distance(a: &Joints, b: &Joints) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI)
+        .fold(0.0, |m, d| m.max(d.abs()))
+}
+
 fn distance(a: &Joints, b: &Joints) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
@@ -209,10 +217,11 @@ fn follow_branch(samples: &[Sample], tool: &Tool, cell: &Cell, first: Joints) ->
             first
         } else {
             let solutions = ur5e::inverse(&flange);
+            // Pick by distance modulo 2π, then unwrap only the winner.
             let nearest = solutions
                 .iter()
-                .filter_map(|q| ur5e::unwrap_near(q, &previous))
-                .min_by(|a, b| distance(a, &previous).total_cmp(&distance(b, &previous)));
+                .min_by(|a, b| wrapped_distance(a, &previous).total_cmp(&wrapped_distance(b, &previous)))
+                .and_then(|q| ur5e::unwrap_near(q, &previous));
             match nearest {
                 Some(q) => q,
                 None if solutions.is_empty() => {
@@ -314,4 +323,156 @@ fn check_cartesian(samples: &[Sample], cell: &Cell) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::pose;
+    use std::f64::consts::PI;
+
+    fn lab() -> Cell {
+        Cell {
+            name: "lab".into(),
+            box_min: Vector3::new(0.15, -0.45, -0.30),
+            box_max: Vector3::new(0.75, 0.45, -0.10),
+            force_limit: 60.0,
+            torque_limit: 10.0,
+            max_speed: 0.25,
+            max_rate: PI,
+            linear_accel: 0.25,
+            angular_accel: 1.0,
+            joint_limit: 2.0 * PI,
+            joint_speed: PI,
+        }
+    }
+
+    fn scoop() -> Tool {
+        Tool {
+            name: "scoop".into(),
+            width: 0.1,
+            length: 0.15,
+            side_height: 0.06,
+            capacity: 9e-4,
+            pivot: Vector3::new(-0.1, 0.0, 0.0),
+            flange: pose(Vector3::new(-0.22, 0.0, 0.19), 0.0, PI, 0.0),
+        }
+    }
+
+    /// A straight line of samples from `from` to `to` at `speed` m/s, attitude fixed.
+    fn line(from: Vector3<f64>, to: Vector3<f64>, speed: f64, yaw: f64, pitch: f64) -> Vec<Sample> {
+        let steps = ((to - from).norm() / (speed * DT)).ceil().max(1.0) as usize;
+        (0..=steps)
+            .map(|k| Sample {
+                t: k as f64 * DT,
+                pose: pose(from + (to - from) * (k as f64 / steps as f64), yaw, pitch, 0.0),
+                phase: Phase::Drag,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_slow_drag_inside_the_box_passes_on_one_branch() {
+        let samples = line(
+            Vector3::new(0.5, 0.0, -0.17),
+            Vector3::new(0.3, 0.0, -0.17),
+            0.04,
+            PI,
+            PI / 6.0,
+        );
+        let passed = preflight(&samples, &scoop(), &lab(), &HOME).expect("reachable");
+        assert_eq!(passed.joints.len(), samples.len());
+        // The joint path reproduces every commanded flange pose.
+        for (q, s) in passed.joints.iter().zip(&samples) {
+            let flange = scoop().flange_pose(&s.pose);
+            let fk = ur5e::forward(q);
+            assert!((fk.translation.vector - flange.translation.vector).norm() < 1e-9);
+        }
+        assert!(passed.peak_joint_speed.0 < PI);
+    }
+
+    #[test]
+    fn a_pose_beyond_reach_is_refused_at_its_sample() {
+        let samples = line(
+            Vector3::new(0.6, 0.0, -0.12),
+            Vector3::new(1.4, 0.0, -0.12),
+            0.2,
+            0.0,
+            0.0,
+        );
+        // A box that allows it, and joints allowed any speed (the elbow speeds up as the arm
+        // stretches): what must stop this line is reach itself.
+        let cell = Cell {
+            box_max: Vector3::new(2.0, 0.45, -0.10),
+            joint_speed: 1e3,
+            ..lab()
+        };
+        let failure = preflight(&samples, &scoop(), &cell, &HOME).expect_err("out of reach");
+        assert!(
+            matches!(failure.problem, Problem::Unreachable { .. }),
+            "{failure}"
+        );
+        assert!(failure.t > 0.0 && failure.t < samples[samples.len() - 1].t);
+        assert!(failure.to_string().contains("cannot reach"));
+    }
+
+    #[test]
+    fn leaving_the_box_names_the_edge_position() {
+        let samples = line(
+            Vector3::new(0.3, 0.0, -0.17),
+            Vector3::new(0.1, 0.0, -0.17),
+            0.04,
+            PI,
+            PI / 6.0,
+        );
+        let failure = preflight(&samples, &scoop(), &lab(), &HOME).expect_err("leaves the box");
+        match failure.problem {
+            Problem::OutsideBox { edge, .. } => assert!(edge.x < 0.15 && edge.x > 0.149),
+            other => panic!("expected the box, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_fast_yaw_oscillation_trips_the_joint_speed_and_the_rate_limit() {
+        // 0.6 rad at 12 rad/s: 7.2 rad/s of yaw, over both the joints' and the cell's limit.
+        let samples: Vec<Sample> = (0..1500)
+            .map(|k| {
+                let t = k as f64 * DT;
+                let p = Vector3::new(0.5 - 0.04 * t, 0.0, -0.17);
+                Sample {
+                    t,
+                    pose: pose(p, PI + 0.6 * (12.0 * t).sin(), PI / 6.0, 0.0),
+                    phase: Phase::Drag,
+                }
+            })
+            .collect();
+        let joint_limited = preflight(&samples, &scoop(), &lab(), &HOME).expect_err("too fast");
+        assert!(
+            matches!(joint_limited.problem, Problem::JointSpeed { .. }),
+            "{joint_limited}"
+        );
+        // With the joints allowed anything, the cell's attitude-rate limit still refuses it.
+        let fast_joints = Cell {
+            joint_speed: 1e3,
+            ..lab()
+        };
+        let rate_limited = preflight(&samples, &scoop(), &fast_joints, &HOME).expect_err("too fast");
+        assert!(
+            matches!(rate_limited.problem, Problem::ToolRate { .. }),
+            "{rate_limited}"
+        );
+    }
+
+    #[test]
+    fn tool_speed_over_the_cell_limit_is_refused() {
+        let samples = line(
+            Vector3::new(0.5, 0.0, -0.17),
+            Vector3::new(0.3, 0.0, -0.17),
+            0.5,
+            PI,
+            PI / 6.0,
+        );
+        let failure = preflight(&samples, &scoop(), &lab(), &HOME).expect_err("too fast");
+        assert!(matches!(failure.problem, Problem::ToolSpeed { .. }), "{failure}");
+    }
 }
