@@ -331,32 +331,26 @@ mod tests {
     use crate::geometry::pose;
     use std::f64::consts::PI;
 
+    /// The stdlib's own cell and scoop, as routines get them.
+    fn stdlib() -> (Cell, Tool) {
+        let mut ws = crate::check::scope::Workspace::new();
+        let mut diags = Vec::new();
+        let cell = ws
+            .std_item("cell", "lab")
+            .and_then(|n| crate::check::equipment::read_cell(&n, &mut diags));
+        let tool = ws
+            .std_item("tools", "scoop")
+            .and_then(|n| crate::check::equipment::read_tool(&n, &mut diags));
+        assert!(diags.is_empty(), "{diags:?}");
+        (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+    }
+
     fn lab() -> Cell {
-        Cell {
-            name: "lab".into(),
-            box_min: Vector3::new(0.15, -0.45, -0.30),
-            box_max: Vector3::new(0.75, 0.45, -0.10),
-            force_limit: 60.0,
-            torque_limit: 10.0,
-            max_speed: 0.25,
-            max_rate: PI,
-            linear_accel: 0.25,
-            angular_accel: 1.0,
-            joint_limit: 2.0 * PI,
-            joint_speed: PI,
-        }
+        stdlib().0
     }
 
     fn scoop() -> Tool {
-        Tool {
-            name: "scoop".into(),
-            width: 0.1,
-            length: 0.15,
-            side_height: 0.06,
-            capacity: 9e-4,
-            pivot: Vector3::new(-0.1, 0.0, 0.0),
-            flange: pose(Vector3::new(-0.22, 0.0, 0.19), 0.0, PI, 0.0),
-        }
+        stdlib().1
     }
 
     /// A straight line of samples from `from` to `to` at `speed` m/s, attitude fixed.
