@@ -29,11 +29,7 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
     let NodeKind::Item { name, fields, .. } = &tree.kind else {
         return None;
     };
-    let defaults = ws
-        .std_item("defaults", "routine")
-        .and_then(|d| d.fields().cloned())
-        .unwrap_or_default();
-    let merged: Map = routine::apply_defaults(fields, &defaults);
+    let merged: Map = routine::apply_defaults(fields, ws.routine_defaults());
     let mut diags = Vec::new();
     let result = routine::read_routine(name, tree.span, &merged, &mut diags);
     ws.diagnostics.append(&mut diags);

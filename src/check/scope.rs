@@ -69,6 +69,8 @@ pub struct Workspace {
     resolved: HashMap<(usize, String), Option<Node>>,
     resolving: HashSet<(usize, String)>,
     std_modules: Vec<usize>,
+    /// `std::defaults::routine`, resolved once.
+    routine_defaults: Option<Map>,
 }
 
 impl Default for Workspace {
@@ -87,6 +89,7 @@ impl Workspace {
             resolved: HashMap::new(),
             resolving: HashSet::new(),
             std_modules: Vec::new(),
+            routine_defaults: None,
         };
         for (name, text) in stdlib::FILES {
             let file = ws.sources.add(format!("std/{name}.dig"), None, *text);
@@ -603,6 +606,17 @@ impl Workspace {
             }
             Lookup::Failed => None,
         }
+    }
+
+    /// The fields of `std::defaults::routine` (empty if the stdlib were broken).
+    pub fn routine_defaults(&mut self) -> &Map {
+        if self.routine_defaults.is_none() {
+            let fields = self
+                .std_item("defaults", "routine")
+                .and_then(|d| d.fields().cloned());
+            self.routine_defaults = Some(fields.unwrap_or_default());
+        }
+        self.routine_defaults.get_or_insert_with(Map::default)
     }
 
     /// The stdlib item `std::<module>::<name>`.
