@@ -25,6 +25,10 @@ pub const HOME: Joints = [
 /// (a jump beyond it means the IK solution switched branch, e.g. through a wrist flip).
 const BRANCH_JUMP: f64 = 0.5;
 
+/// A joint step small enough to accept the same-branch IK solution without comparing it with
+/// the other branches (well below [`BRANCH_JUMP`], and above any step at π rad/s: 6 mrad).
+const SMALL_STEP: f64 = 0.1;
+
 /// Relative slack on speed limits, so a profile that cruises exactly at a limit passes.
 const SPEED_SLACK: f64 = 1e-6;
 
@@ -213,8 +217,16 @@ fn follow_branch(samples: &[Sample], tool: &Tool, cell: &Cell, first: Joints) ->
             problem,
         };
         let flange = tool.flange_pose(&sample.pose);
+        // Fast path: the solution on the branch followed so far, if it is a small step.
+        let on_branch = (index > 0)
+            .then(|| ur5e::inverse_on_branch(&flange, ur5e::Branch::of(&previous)))
+            .flatten()
+            .and_then(|q| ur5e::unwrap_near(&q, &previous))
+            .filter(|q| distance(q, &previous) < SMALL_STEP);
         let q = if index == 0 {
             first
+        } else if let Some(q) = on_branch {
+            q
         } else {
             let solutions = ur5e::inverse(&flange);
             // Pick by distance modulo 2π, then unwrap only the winner.

@@ -336,6 +336,18 @@ impl<'a> IntoIterator for &'a Solutions {
 /// pose is out of reach or not finite. Near a singularity the solutions that survive are exact to
 /// 1e-6 m / 1e-6 rad (each is checked with [`forward`]); at an exact wrist singularity q6 = 0.
 pub fn inverse(flange: &Pose) -> Solutions {
+    solve(flange, None)
+}
+
+/// The one IK solution on `branch`, if the pose has one: what a trajectory that keeps its branch
+/// needs per sample, at about an eighth of the work of [`inverse`].
+pub fn inverse_on_branch(flange: &Pose, branch: Branch) -> Option<Joints> {
+    solve(flange, Some(branch)).iter().next().copied()
+}
+
+/// The analytic solver; `only` skips every branch but one.
+fn solve(flange: &Pose, only: Option<Branch>) -> Solutions {
+    let skip = |b: Option<Sign>, sign: Sign| b.is_some_and(|b| b != sign);
     let mut out = Solutions::empty();
     let target = flange.rotation.to_rotation_matrix().into_inner();
     let p = flange.translation.vector;
@@ -361,6 +373,9 @@ pub fn inverse(flange: &Pose) -> Solutions {
     let (base_cos, base_sin) = (-p5.y / radius, p5.x / radius);
 
     for shoulder in [Sign::Positive, Sign::Negative] {
+        if skip(only.map(|b| b.shoulder), shoulder) {
+            continue;
+        }
         let sigma = shoulder.factor();
         let q1 = base_angle + sigma * spread;
         let c1 = base_cos * spread_cos - sigma * base_sin * spread_sin;
@@ -394,6 +409,9 @@ pub fn inverse(flange: &Pose) -> Solutions {
         let (c234_up, s234_up) = (x4_x1 / x4_norm, x4_y1 / x4_norm);
 
         for wrist in [Sign::Positive, Sign::Negative] {
+            if skip(only.map(|b| b.wrist), wrist) {
+                continue;
+            }
             let w = wrist.factor();
             let half_turn = if w > 0.0 { 0.0 } else { PI };
             let (q6, c6, s6) = (q6_up + half_turn, w * c6_up, w * s6_up);
@@ -417,6 +435,9 @@ pub fn inverse(flange: &Pose) -> Solutions {
                 continue;
             }
             for elbow in [Sign::Positive, Sign::Negative] {
+                if skip(only.map(|b| b.elbow), elbow) {
+                    continue;
+                }
                 let e = elbow.factor();
                 let (s3, k2) = (e * s3_abs, e * k2_up);
                 let q2 = uv_angle - e * k_angle_up;
@@ -797,4 +818,18 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn the_branch_solver_returns_the_same_solution_as_the_full_one() {
+        let q = [0.3, -1.2, 1.5, -1.9, -1.57, 0.4];
+        let flange = forward(&q);
+        let all = inverse(&flange);
+        assert_eq!(all.len(), 8);
+        for (branch, solution) in all.with_branches() {
+            assert_eq!(inverse_on_branch(&flange, branch), Some(*solution));
+        }
+        let own = inverse_on_branch(&flange, Branch::of(&q)).expect("q's own branch");
+        assert!(joint_distance(&own, &q) < 1e-9);
+    }
+
 }
