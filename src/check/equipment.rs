@@ -15,7 +15,7 @@ const POSITIVE: &[Bound] = &[Bound::Above(0.0)];
 /// `(name, fields)` of an expanded item node.
 pub fn item_parts(node: &Node) -> (String, Option<&super::tree::Map>) {
     match &node.kind {
-        super::tree::NodeKind::Item { name, fields, .. } => (name.clone(), Some(fields)),
+        super::tree::NodeKind::Item { name, fields, .. } => (name.to_string(), Some(fields)),
         super::tree::NodeKind::Map(fields) => ("(inline)".into(), Some(fields)),
         _ => (String::new(), None),
     }

@@ -205,7 +205,7 @@ impl<'a> Fields<'a> {
     /// Every field that no read asked for is an error (with a suggestion among `known`).
     pub fn finish(self, diags: &mut Vec<Diagnostic>) {
         for entry in &self.map.entries {
-            if self.used.contains(&entry.key.as_str()) {
+            if self.used.contains(&&*entry.key) {
                 continue;
             }
             let mut diag = Diagnostic::error(

@@ -20,7 +20,7 @@ use tree::{Map, Node, NodeKind};
 
 /// The routine item's expanded tree, before defaults (what `--set` and `--controller` edit).
 pub fn routine_tree(ws: &mut Workspace, module: usize, name: &str) -> Option<Node> {
-    ws.resolve_item(module, name)
+    ws.resolve_item(module, name).map(std::rc::Rc::unwrap_or_clone)
 }
 
 /// Defaults filled in and every field read: the routine the compiler gets, or `None` with the

@@ -55,7 +55,7 @@ pub fn apply_defaults(routine: &Map, defaults: &Map) -> Map {
 pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnostic>) -> Option<Routine> {
     let before = diags.len();
     for entry in &map.entries {
-        if !PARTS.iter().any(|(p, _)| *p == entry.key) {
+        if !PARTS.iter().any(|(p, _)| *p == &*entry.key) {
             let mut diag = Diagnostic::error(
                 entry.key_span,
                 format!("routine `{name}` has no part `{}`", entry.key),

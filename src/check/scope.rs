@@ -12,6 +12,7 @@ use crate::source::{FileId, SourceMap, Span};
 use crate::units;
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
+use std::rc::Rc;
 
 /// The kinds of item the language knows; `defaults` is the stdlib's own.
 pub const KINDS: &[&str] = &[
@@ -66,7 +67,7 @@ pub struct Workspace {
     pub sources: SourceMap,
     pub modules: Vec<Module>,
     pub diagnostics: Vec<Diagnostic>,
-    resolved: HashMap<(usize, String), Option<Node>>,
+    resolved: HashMap<(usize, String), Option<Rc<Node>>>,
     resolving: HashSet<(usize, String)>,
     std_modules: Vec<usize>,
     /// `std::defaults::routine`, resolved once.
@@ -418,14 +419,14 @@ impl Workspace {
 
     fn item_or_failed(&mut self, module: usize, name: &str) -> Lookup {
         match self.resolve_item(module, name) {
-            Some(node) => Lookup::Item(node),
+            Some(node) => Lookup::Item(Rc::unwrap_or_clone(node)),
             None => Lookup::Failed,
         }
     }
 
     /// The expanded fields of a named item (its base merged with its body), memoised; `None` if
-    /// it failed (the failure is reported once).
-    pub fn resolve_item(&mut self, module: usize, name: &str) -> Option<Node> {
+    /// it failed (the failure is reported once). Shared: a lookup copies it only to merge.
+    pub fn resolve_item(&mut self, module: usize, name: &str) -> Option<Rc<Node>> {
         let key = (module, name.to_string());
         if let Some(done) = self.resolved.get(&key) {
             return done.clone();
@@ -440,7 +441,7 @@ impl Workspace {
             self.resolved.insert(key, None);
             return None;
         }
-        let result = self.build_item(module, &def);
+        let result = self.build_item(module, &def).map(Rc::new);
         self.resolving.remove(&key);
         self.resolved.insert(key, result.clone());
         result
@@ -475,8 +476,8 @@ impl Workspace {
         };
         Some(Node::new(
             NodeKind::Item {
-                kind,
-                name: def.name.name.clone(),
+                kind: kind.into(),
+                name: def.name.name.as_str().into(),
                 fields,
             },
             def.name.span,
@@ -501,7 +502,7 @@ impl Workspace {
                     kind: base_kind,
                     name,
                     ..
-                } if base_kind == kind => Some(node.clone()),
+                } if **base_kind == *kind => Some(node.clone()),
                 NodeKind::Item {
                     kind: base_kind,
                     name,
@@ -587,7 +588,7 @@ impl Workspace {
     pub fn item_by_name(&mut self, module: usize, path: &ast::Path, kind: &str) -> Option<Node> {
         match self.lookup(module, path) {
             Lookup::Item(node) => match &node.kind {
-                NodeKind::Item { kind: k, .. } if k == kind => Some(node),
+                NodeKind::Item { kind: k, .. } if &**k == kind => Some(node),
                 NodeKind::Item { kind: k, name, .. } => {
                     self.diagnostics.push(
                         Diagnostic::error(path.span, format!("`{name}` is a {k}, not a {kind}"))
@@ -622,7 +623,7 @@ impl Workspace {
     /// The stdlib item `std::<module>::<name>`.
     pub fn std_item(&mut self, module_name: &str, name: &str) -> Option<Node> {
         let m = self.std_module(module_name)?;
-        self.resolve_item(m, name)
+        self.resolve_item(m, name).map(Rc::unwrap_or_clone)
     }
 }
 
@@ -664,7 +665,7 @@ mod tests {
             "--set controller",
             "raic_paper { stiffness: { linear: 600 N/m } }",
         );
-        assert!(matches!(node.map(|n| n.kind), Some(NodeKind::Item { name, .. }) if name == "raic_paper"));
+        assert!(matches!(node.map(|n| n.kind), Some(NodeKind::Item { name, .. }) if &*name == "raic_paper"));
         assert!(ws.diagnostics.is_empty());
         assert_eq!(ws.eval_text("--set dive.curve", "0.5 cms"), None);
         assert!(ws.diagnostics[0].message.contains("unknown unit `cms`"));

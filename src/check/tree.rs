@@ -5,6 +5,7 @@
 use crate::parse::ast::CompareOp;
 use crate::source::Span;
 use crate::units::Quantity;
+use std::rc::Rc;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
@@ -23,8 +24,8 @@ pub enum NodeKind {
     Map(Map),
     /// A named item, expanded: its kind (`controller`), name and fields.
     Item {
-        kind: String,
-        name: String,
+        kind: Rc<str>,
+        name: Rc<str>,
         fields: Map,
     },
     Compare(CompareOp, Quantity),
@@ -40,22 +41,23 @@ pub struct Map {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
-    pub key: String,
+    /// Shared, so copying a tree (every derivation does) copies no text.
+    pub key: Rc<str>,
     pub key_span: Span,
     pub value: Node,
 }
 
 impl Map {
     pub fn get(&self, key: &str) -> Option<&Node> {
-        self.entries.iter().find(|e| e.key == key).map(|e| &e.value)
+        self.entries.iter().find(|e| &*e.key == key).map(|e| &e.value)
     }
 
     pub fn entry(&self, key: &str) -> Option<&Entry> {
-        self.entries.iter().find(|e| e.key == key)
+        self.entries.iter().find(|e| &*e.key == key)
     }
 
     fn get_mut(&mut self, key: &str) -> Option<&mut Entry> {
-        self.entries.iter_mut().find(|e| e.key == key)
+        self.entries.iter_mut().find(|e| &*e.key == key)
     }
 
     /// Sets a key, keeping its position if it exists.
@@ -63,7 +65,7 @@ impl Map {
         match self.get_mut(key) {
             Some(entry) => entry.value = value,
             None => self.entries.push(Entry {
-                key: key.to_string(),
+                key: Rc::from(key),
                 key_span,
                 value,
             }),

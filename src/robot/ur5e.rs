@@ -831,5 +831,4 @@ mod tests {
         let own = inverse_on_branch(&flange, Branch::of(&q)).expect("q's own branch");
         assert!(joint_distance(&own, &q) < 1e-9);
     }
-
 }
