@@ -98,6 +98,10 @@ impl Node {
 /// item) merges recursively, keeping every field the override does not name; anything else
 /// replaces the base value whole (`swivel: off`, a new quantity, another item).
 pub fn merge(base: &Node, over: &Node) -> Node {
+    // Only a block over a block keeps anything of the base: skip copying it otherwise.
+    if base.fields().is_none() || !matches!(over.kind, NodeKind::Map(_)) {
+        return over.clone();
+    }
     let mut result = base.clone();
     merge_into(&mut result, over);
     result
