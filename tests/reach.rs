@@ -32,4 +32,20 @@ fn paper_sized_routines_pass_preflight_over_the_promised_grid() {
         render_text(&ws.sources, &diagnostics, false)
     );
     assert_eq!(routines.len(), count);
+
+    // The margins the README quotes for the mount: the wrist well away from its singularity, and
+    // joint speeds well under π rad/s for the plain routines at the default speeds.
+    let mut min_wrist = f64::INFINITY;
+    let mut peak_plain = 0.0f64;
+    for routine in &routines {
+        let (_, passed) = shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
+            .expect("passed above");
+        min_wrist = min_wrist.min(passed.min_wrist_clearance);
+        if routine.swivel.is_none() {
+            peak_plain = peak_plain.max(passed.peak_joint_speed.0);
+        }
+    }
+    eprintln!("min |sin q5| = {min_wrist:.3}, peak joint speed (plain) = {peak_plain:.3} rad/s");
+    assert!(min_wrist >= 0.8, "min |sin q5| = {min_wrist}");
+    assert!(peak_plain <= 1.6, "peak joint speed {peak_plain} rad/s");
 }
