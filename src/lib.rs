@@ -22,4 +22,5 @@ pub mod pipeline;
 pub mod robot;
 pub mod routine;
 pub mod source;
+pub mod terrain;
 pub mod units;
