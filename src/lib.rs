@@ -13,8 +13,10 @@
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
 pub mod check;
+pub mod backend;
 pub mod cli;
 pub mod compile;
+pub mod control;
 pub mod diag;
 pub mod geometry;
 pub mod parse;

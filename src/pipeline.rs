@@ -2,6 +2,7 @@
 //! every routine and preflight it. Each stage keeps its own error type; this is the edge where
 //! they all become [`Diagnostic`]s pointing at the routine.
 
+use crate::control::{Control, commanded_at_zero_load};
 use crate::check::{self, scope::Workspace};
 use crate::compile::{self, trajectory::Trajectory};
 use crate::diag::Diagnostic;
@@ -72,20 +73,30 @@ pub fn compile_routine(routine: &Routine) -> Result<Trajectory, Diagnostic> {
 
 /// Preflights a compiled trajectory from the given joints (the robot's current joints, or
 /// [`preflight::HOME`]); a failure becomes a diagnostic at the routine naming the first failing
-/// sample.
+/// sample. What is checked is the motion that will be commanded at zero load — the plan passed
+/// through the routine's controller with f = 0, settle included (SPEC §3.3) — not the plan.
 pub fn preflight_routine(
     routine: &Routine,
     trajectory: &Trajectory,
     start: &Joints,
 ) -> Result<Passed, Diagnostic> {
-    preflight::preflight(&trajectory.samples, &routine.tool, &routine.cell, start).map_err(|failure| {
+    let refuse = |reason: String, hint: String| {
         Diagnostic::error(
             routine.span,
-            format!("preflight refuses routine `{}`: {failure}", routine.name),
+            format!("preflight refuses routine `{}`: {reason}", routine.name),
         )
         .with_label("fails preflight")
-        .with_hint(preflight_hint(&failure.problem))
-    })
+        .with_hint(hint)
+    };
+    let control = Control::new(&routine.controller, &routine.cell);
+    let commanded = commanded_at_zero_load(&control, trajectory).map_err(|trip| {
+        refuse(
+            format!("at zero load the controller's guard trips: {trip}"),
+            "lower the phase speeds or the oscillation amplitude and frequency".into(),
+        )
+    })?;
+    preflight::preflight(&commanded, &routine.tool, &routine.cell, start)
+        .map_err(|failure| refuse(failure.to_string(), preflight_hint(&failure.problem)))
 }
 
 fn preflight_hint(problem: &preflight::Problem) -> String {

@@ -66,8 +66,9 @@ pub struct Trajectory {
     /// Cumulative path length of the cutting edge at each sample (m), starting at 0.
     pub arc_length: Vec<f64>,
     pub tool: Tool,
-    /// The arm's joints at each sample, as preflight proved them (empty until it has run):
-    /// the IK branch the approach move must bring the arm onto.
+    /// The arm's joints along the motion commanded at zero load (the plan's samples, then the
+    /// settle), as preflight proved them (empty until it has run): the first entry is the IK
+    /// branch the approach move must bring the arm onto.
     pub joints: Vec<Joints>,
 }
 

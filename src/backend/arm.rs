@@ -1,0 +1,110 @@
+//! The simulated UR5e arm: kinematic (the commanded tool pose is followed exactly), with IK each
+//! tick on the continuous branch it started on. A command the arm cannot follow — out of reach,
+//! a branch switch, a joint beyond its position or speed limit — is an error naming the tick and
+//! the joint (SPEC §6), never a silent clamp.
+
+use crate::compile::trajectory::DT;
+use crate::geometry::Pose;
+use crate::robot::ur5e::{self, Joints};
+use crate::routine::{Cell, Tool};
+use thiserror::Error;
+
+/// Largest joint step per period that is still the same branch (as in preflight).
+const BRANCH_JUMP: f64 = 0.5;
+/// Relative slack on the joint speed limit (preflight uses the same).
+const SPEED_SLACK: f64 = 1e-6;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ArmError {
+    #[error("tick {tick}: the arm cannot reach the commanded pose (flange at ({x:.3}, {y:.3}, {z:.3}) m)")]
+    Unreachable { tick: u64, x: f64, y: f64, z: f64 },
+    #[error("tick {tick}: joint {joint} would jump by {jump:.3} rad in one period (IK branch switch)")]
+    BranchSwitch { tick: u64, joint: usize, jump: f64 },
+    #[error("tick {tick}: joint {joint} at {value:.3} rad, beyond its limit of ±{limit:.3} rad")]
+    JointLimit { tick: u64, joint: usize, value: f64, limit: f64 },
+    #[error("tick {tick}: joint {joint} at {speed:.3} rad/s, beyond its limit of {limit:.3} rad/s")]
+    JointSpeed { tick: u64, joint: usize, speed: f64, limit: f64 },
+}
+
+/// The arm's joint state and the limits it enforces.
+#[derive(Debug, Clone)]
+pub struct Arm {
+    pub tool: Tool,
+    joint_limit: f64,
+    joint_speed: f64,
+    pub joints: Joints,
+    pub joint_velocity: Joints,
+}
+
+impl Arm {
+    pub fn new(tool: &Tool, cell: &Cell) -> Arm {
+        Arm {
+            tool: tool.clone(),
+            joint_limit: cell.joint_limit,
+            joint_speed: cell.joint_speed,
+            joints: [0.0; 6],
+            joint_velocity: [0.0; 6],
+        }
+    }
+
+    /// Places the arm at `joints`, at rest.
+    pub fn place(&mut self, joints: &Joints) {
+        self.joints = *joints;
+        self.joint_velocity = [0.0; 6];
+    }
+
+    /// Moves the arm so the scoop frame is at `pose`, one period after the last move.
+    pub fn follow(&mut self, pose: &Pose, tick: u64) -> Result<(), ArmError> {
+        let flange = self.tool.flange_pose(pose);
+        let previous = self.joints;
+        let q = ur5e::inverse_on_branch(&flange, ur5e::Branch::of(&previous))
+            .and_then(|q| ur5e::unwrap_near(&q, &previous))
+            .filter(|q| ur5e::joint_distance(q, &previous) < BRANCH_JUMP)
+            .or_else(|| ur5e::nearest(&flange, &previous));
+        let Some(q) = q else {
+            let p = flange.translation.vector;
+            return Err(ArmError::Unreachable {
+                tick,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            });
+        };
+        let mut velocity = [0.0; 6];
+        for joint in 0..6 {
+            let step = q[joint] - previous[joint];
+            if step.abs() > BRANCH_JUMP {
+                return Err(ArmError::BranchSwitch {
+                    tick,
+                    joint: joint + 1,
+                    jump: step.abs(),
+                });
+            }
+            if q[joint].abs() > self.joint_limit {
+                return Err(ArmError::JointLimit {
+                    tick,
+                    joint: joint + 1,
+                    value: q[joint],
+                    limit: self.joint_limit,
+                });
+            }
+            velocity[joint] = step / DT;
+            if velocity[joint].abs() > self.joint_speed * (1.0 + SPEED_SLACK) {
+                return Err(ArmError::JointSpeed {
+                    tick,
+                    joint: joint + 1,
+                    speed: velocity[joint].abs(),
+                    limit: self.joint_speed,
+                });
+            }
+        }
+        self.joints = q;
+        self.joint_velocity = velocity;
+        Ok(())
+    }
+
+    /// Halts: joints stay, velocities drop to zero.
+    pub fn halt(&mut self) {
+        self.joint_velocity = [0.0; 6];
+    }
+}
