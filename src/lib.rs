@@ -12,8 +12,8 @@
 //!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
-pub mod check;
 pub mod backend;
+pub mod check;
 pub mod cli;
 pub mod compile;
 pub mod control;
@@ -21,8 +21,10 @@ pub mod diag;
 pub mod geometry;
 pub mod parse;
 pub mod pipeline;
+pub mod record;
 pub mod robot;
 pub mod routine;
+pub mod run;
 pub mod source;
 pub mod terrain;
 pub mod units;

@@ -2,9 +2,9 @@
 //! every routine and preflight it. Each stage keeps its own error type; this is the edge where
 //! they all become [`Diagnostic`]s pointing at the routine.
 
-use crate::control::{Control, commanded_at_zero_load};
 use crate::check::{self, scope::Workspace};
 use crate::compile::{self, trajectory::Trajectory};
+use crate::control::{Control, commanded_at_zero_load};
 use crate::diag::Diagnostic;
 use crate::robot::preflight::{self, Passed};
 use crate::robot::ur5e::Joints;

@@ -47,6 +47,8 @@ impl Dim {
     pub const VOLUME: Dim = dim(3, 0, 0, 0);
     pub const DENSITY: Dim = dim(-3, 1, 0, 0);
     pub const PRESSURE: Dim = dim(-1, 1, -2, 0);
+    /// N/m³: how fast granular pressure grows with depth (the RFT scale ζ).
+    pub const PRESSURE_GRADIENT: Dim = dim(-2, 1, -2, 0);
 
     pub fn pow(self, exponent: i32) -> Dim {
         let scale = |e: i8| (e as i32 * exponent).clamp(i8::MIN as i32, i8::MAX as i32) as i8;
@@ -154,6 +156,7 @@ const NAMED_DIMS: &[(Dim, &str, &str)] = &[
     (Dim::VOLUME, "a volume", "m^3"),
     (Dim::DENSITY, "a density", "kg/m^3"),
     (Dim::PRESSURE, "a pressure", "Pa"),
+    (Dim::PRESSURE_GRADIENT, "a pressure gradient", "N/m^3"),
 ];
 
 /// A unit atom: its name, its factor to SI, its dimension.

@@ -21,9 +21,19 @@ pub enum ArmError {
     #[error("tick {tick}: joint {joint} would jump by {jump:.3} rad in one period (IK branch switch)")]
     BranchSwitch { tick: u64, joint: usize, jump: f64 },
     #[error("tick {tick}: joint {joint} at {value:.3} rad, beyond its limit of ±{limit:.3} rad")]
-    JointLimit { tick: u64, joint: usize, value: f64, limit: f64 },
+    JointLimit {
+        tick: u64,
+        joint: usize,
+        value: f64,
+        limit: f64,
+    },
     #[error("tick {tick}: joint {joint} at {speed:.3} rad/s, beyond its limit of {limit:.3} rad/s")]
-    JointSpeed { tick: u64, joint: usize, speed: f64, limit: f64 },
+    JointSpeed {
+        tick: u64,
+        joint: usize,
+        speed: f64,
+        limit: f64,
+    },
 }
 
 /// The arm's joint state and the limits it enforces.

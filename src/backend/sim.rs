@@ -9,7 +9,9 @@ use crate::compile::trajectory::DT;
 use crate::geometry::Pose;
 use crate::robot::ur5e::Joints;
 use crate::routine::{Cell, Tool};
+use crate::terrain::TerrainModel;
 use nalgebra::Vector6;
+use std::time::{Duration, Instant};
 
 /// What the tool moves through: it answers each period's motion with a wrench.
 pub trait Medium {
@@ -32,7 +34,14 @@ impl Medium for Air {
     }
 }
 
-// @@TERRAIN_IMPL@@
+impl Medium for TerrainModel {
+    fn step(&mut self, from: &Pose, to: &Pose, dt: f64) -> Vector6<f64> {
+        TerrainModel::step(self, from, to, dt)
+    }
+    fn held_volume(&self) -> f64 {
+        TerrainModel::held_volume(self)
+    }
+}
 
 /// Which limit a protective stop tripped on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,6 +52,7 @@ pub struct StopCause {
 }
 
 /// The simulated robot.
+#[derive(Clone)]
 pub struct SimBackend<M: Medium> {
     pub arm: Arm,
     pub medium: M,
@@ -53,6 +63,11 @@ pub struct SimBackend<M: Medium> {
     safety: Safety,
     tick: u64,
     pub stop_cause: Option<StopCause>,
+    /// When set, each command waits for its tick's wall-clock time (2 ms per tick), so the
+    /// simulation runs as fast as the robot would: for watching a run live and for testing
+    /// what happens mid-run (Ctrl-C). `None` runs as fast as the CPU allows.
+    pacing: Option<Instant>,
+    realtime: bool,
 }
 
 impl<M: Medium> SimBackend<M> {
@@ -67,7 +82,15 @@ impl<M: Medium> SimBackend<M> {
             safety: Safety::Normal,
             tick: 0,
             stop_cause: None,
+            pacing: None,
+            realtime: false,
         }
+    }
+
+    /// Paces the simulation at the robot's rate (one tick per 2 ms of wall-clock time).
+    pub fn realtime(mut self) -> SimBackend<M> {
+        self.realtime = true;
+        self
     }
 }
 
@@ -81,6 +104,7 @@ impl<M: Medium> Backend for SimBackend<M> {
         self.safety = Safety::Normal;
         self.tick = 0;
         self.stop_cause = None;
+        self.pacing = self.realtime.then(Instant::now);
         Ok(())
     }
 
@@ -95,6 +119,12 @@ impl<M: Medium> Backend for SimBackend<M> {
 
     fn command(&mut self, pose: &Pose) -> Result<(), ArmError> {
         self.tick += 1;
+        if let Some(start) = self.pacing {
+            let due = start + Duration::from_secs_f64(self.tick as f64 * DT);
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+        }
         if self.safety != Safety::Normal {
             return Ok(());
         }
@@ -118,5 +148,103 @@ impl<M: Medium> Backend for SimBackend<M> {
     fn stop(&mut self) -> Result<(), ArmError> {
         self.arm.halt();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compile::compile;
+    use crate::compile::test_routines::stdlib_paper_routine as paper_routine;
+    use crate::geometry::pose;
+    use crate::robot::preflight::HOME;
+    use nalgebra::Vector3;
+
+    /// A medium that pushes back with a fixed force once the edge is below z = −0.13 m.
+    struct Floor(f64);
+
+    impl Medium for Floor {
+        fn step(&mut self, _: &Pose, to: &Pose, _: f64) -> Vector6<f64> {
+            let below = to.translation.vector.z < -0.13;
+            Vector6::new(0.0, 0.0, if below { self.0 } else { 0.0 }, 0.0, 0.0, 0.0)
+        }
+        fn held_volume(&self) -> f64 {
+            0.0
+        }
+    }
+
+    fn started<M: Medium>(medium: M) -> (SimBackend<M>, crate::compile::trajectory::Trajectory) {
+        let routine = paper_routine();
+        let mut trajectory = compile(&routine).expect("compiles");
+        let passed =
+            crate::robot::preflight::preflight(&trajectory.samples, &routine.tool, &routine.cell, &HOME)
+                .expect("preflight");
+        trajectory.joints = passed.joints;
+        let mut backend = SimBackend::new(&routine.tool, &routine.cell, medium);
+        backend
+            .start(&trajectory.samples[0].pose, &trajectory.joints[0])
+            .expect("start");
+        (backend, trajectory)
+    }
+
+    #[test]
+    fn the_arm_follows_the_plan_on_the_branch_preflight_proved() {
+        let (mut backend, trajectory) = started(Air);
+        for (sample, joints) in trajectory.samples.iter().zip(&trajectory.joints).skip(1) {
+            backend.command(&sample.pose).expect("the arm follows");
+            assert!(crate::robot::ur5e::joint_distance(&backend.arm.joints, joints) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_command_too_fast_for_a_joint_is_an_error_naming_tick_and_joint() {
+        let (mut backend, trajectory) = started(Air);
+        let here = trajectory.samples[0].pose;
+        // Yaw the tool by 0.3 rad in one period: the wrist would turn at ~150 rad/s.
+        let turned = pose(here.translation.vector, 0.3 + std::f64::consts::PI, 0.5, 0.0);
+        match backend.command(&turned) {
+            Err(ArmError::JointSpeed { tick: 1, joint, .. }) => assert!((1..=6).contains(&joint)),
+            other => panic!("expected a joint-speed error at tick 1, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_force_beyond_the_cell_limit_is_a_protective_stop_that_halts_the_arm() {
+        let (mut backend, trajectory) = started(Floor(61.0));
+        let mut state = State {
+            pose: Pose::identity(),
+            wrench: Vector6::zeros(),
+            joints: [0.0; 6],
+            joint_velocity: [0.0; 6],
+            safety: Safety::Normal,
+        };
+        let mut stopped_at = None;
+        for sample in &trajectory.samples[1..] {
+            backend.command(&sample.pose).expect("follows");
+            backend.read(&mut state).expect("read");
+            if state.safety == Safety::ProtectiveStop {
+                stopped_at = Some(state.pose);
+                break;
+            }
+        }
+        let held = stopped_at.expect("61 N > 60 N stops the arm");
+        assert!(held.translation.vector.z < -0.13);
+        backend
+            .command(&pose(Vector3::new(0.5, 0.0, 0.0), 0.0, 0.0, 0.0))
+            .expect("ignored");
+        backend.read(&mut state).expect("read");
+        assert_eq!(state.pose, held, "after a P-stop the arm holds");
+        assert_eq!(state.joint_velocity, [0.0; 6]);
+        let cause = backend.stop_cause.expect("the cause is kept");
+        assert!((cause.force - 61.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_force_at_the_limit_is_not_a_stop() {
+        let (mut backend, trajectory) = started(Floor(60.0));
+        for sample in &trajectory.samples[1..] {
+            backend.command(&sample.pose).expect("follows");
+        }
+        assert_eq!(backend.safety, Safety::Normal);
     }
 }

@@ -6,7 +6,7 @@ use super::tree::{Map, Node, NodeKind};
 use crate::diag::{Diagnostic, suggest};
 use crate::source::Span;
 use crate::units::{Dim, Quantity};
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 /// A bound of a valid range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,13 +115,32 @@ impl<'a> Fields<'a> {
 
     /// A point `(x, y, z)` of dimension `dim`.
     pub fn vector3(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector3<f64>> {
-        let values = self.tuple(key, dim, 3, diags)?;
+        let values = self.tuple(key, dim, (3, "(x, y, z)", "(0.62 m, 0 m, -0.10 m)"), diags)?;
         Some(Vector3::new(values[0], values[1], values[2]))
+    }
+
+    /// A point `(x, z)` in a vertical plane, of dimension `dim`.
+    pub fn point_xz(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector2<f64>> {
+        let values = self.tuple(key, dim, (2, "(x, z)", "(0.55 m, -0.18 m)"), diags)?;
+        Some(Vector2::new(values[0], values[1]))
+    }
+
+    /// A field that is `off`, missing (also off) or a block: `None` when off.
+    pub fn optional_block(
+        &mut self,
+        key: &'a str,
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<Option<(&'a Map, Span)>> {
+        if self.map.get(key).is_none() || is_off(self.map.get(key)) {
+            self.used.push(key);
+            return Some(None);
+        }
+        self.block(key, diags).map(Some)
     }
 
     /// A pair `(min, max)` with min < max.
     pub fn interval(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<(f64, f64)> {
-        let values = self.tuple(key, dim, 2, diags)?;
+        let values = self.tuple(key, dim, (2, "(min, max)", "(0.15 m, 0.75 m)"), diags)?;
         if values[0] >= values[1] {
             let span = self.map.get(key).map_or(self.span, |n| n.span);
             diags.push(
@@ -136,8 +155,14 @@ impl<'a> Fields<'a> {
         Some((values[0], values[1]))
     }
 
-    fn tuple(&mut self, key: &'a str, dim: Dim, len: usize, diags: &mut Vec<Diagnostic>) -> Option<Vec<f64>> {
-        let shape = if len == 3 { "(x, y, z)" } else { "(min, max)" };
+    /// A tuple of `len` quantities; `shape` and `example` say how to write it.
+    fn tuple(
+        &mut self,
+        key: &'a str,
+        dim: Dim,
+        (len, shape, example): (usize, &str, &str),
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<Vec<f64>> {
         let Some(node) = self.node(key) else {
             self.missing(key, &format!("{shape} in {}", dim.si_unit()), diags);
             return None;
@@ -169,14 +194,7 @@ impl<'a> Fields<'a> {
                 diags.push(
                     Diagnostic::error(node.span, format!("`{key}` needs a tuple {shape}"))
                         .with_label("not a tuple")
-                        .with_hint(format!(
-                            "write e.g. `{key}: {}`",
-                            if len == 3 {
-                                "(0.62 m, 0 m, -0.10 m)"
-                            } else {
-                                "(0.15 m, 0.75 m)"
-                            }
-                        )),
+                        .with_hint(format!("write e.g. `{key}: {example}`")),
                 );
                 None
             }

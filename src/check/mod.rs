@@ -1,7 +1,7 @@
 //! Stage 2, check: syntax tree → resolved, unit-checked [`Routine`]s. Names resolve across
 //! `use` and the embedded stdlib ([`scope`]), expressions get dimensions ([`eval`]), items
 //! derive by deep merge ([`tree`]), and typed reads apply the structural rules, the defaults and
-//! the range checks ([`routine`], [`controller`], [`equipment`]). Every problem is a
+//! the range checks ([`routine`], [`controller`], [`equipment`], [`terrain`]). Every problem is a
 //! [`Diagnostic`]; one run reports them all.
 
 pub mod controller;
@@ -11,6 +11,7 @@ pub mod fields;
 pub mod routine;
 pub mod scope;
 pub mod stdlib;
+pub mod terrain;
 pub mod tree;
 
 use crate::diag::Diagnostic;
@@ -64,7 +65,10 @@ pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
             "cell" => {
                 equipment::read_cell(&node, &mut diags);
             }
-            // Terrains and tests are read by the simulator and the test runner.
+            "terrain" => {
+                terrain::read_terrain(&node, &mut diags);
+            }
+            // Tests are read by the test runner.
             _ => {}
         }
         ws.diagnostics.append(&mut diags);

@@ -635,6 +635,12 @@ impl Workspace {
         // Names resolve as in an empty script: the stdlib only.
         let scope = self.sources.add("<command line>", None, "");
         let module = self.load_module(scope, "command line", false);
+        self.eval_text_in(module, origin, text)
+    }
+
+    /// Like [`Workspace::eval_text`], with names resolving in `module`'s scope first (then the
+    /// stdlib): `--controller stiff` finds the script's own controller.
+    pub fn eval_text_in(&mut self, module: usize, origin: &str, text: &str) -> Option<Node> {
         let file = self.sources.add(origin, None, text);
         match parse::parse_value(file, text) {
             Ok(value) => {

@@ -7,4 +7,5 @@ pub const FILES: &[(&str, &str)] = &[
     ("tools", include_str!("../../stdlib/tools.dig")),
     ("cell", include_str!("../../stdlib/cell.dig")),
     ("defaults", include_str!("../../stdlib/defaults.dig")),
+    ("terrains", include_str!("../../stdlib/terrains.dig")),
 ];

@@ -46,6 +46,34 @@ pub enum Command {
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Run a routine in the built-in simulator and print its metrics.
+    Sim {
+        file: PathBuf,
+        /// The routine to run (may be omitted when the file has one).
+        #[arg(long)]
+        routine: Option<String>,
+        /// The terrain: a stdlib or script terrain, or an override such as
+        /// `'gravel { density: 1900 kg/m^3 }'`.
+        #[arg(long, default_value = "pebbles")]
+        terrain: String,
+        /// Run with this controller instead of the routine's (a name or an override).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Number of trials; trial k uses seed S + k.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        trials: u32,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Record trial 0 to this MCAP file.
+        #[arg(long, value_name = "OUT.mcap")]
+        record: Option<PathBuf>,
+        /// One JSON object per trial per line instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Pace the simulation at the robot's rate (2 ms of wall-clock time per tick).
+        #[arg(long)]
+        realtime: bool,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -3,8 +3,10 @@
 
 pub mod args;
 mod check;
+mod load;
 mod plan;
 pub mod render;
+mod sim;
 
 use args::{Cli, ColorChoice, Command};
 use std::io::IsTerminal;
@@ -42,5 +44,29 @@ pub fn run(cli: Cli) -> i32 {
             format,
             output: out,
         } => plan::run(&file, routine.as_deref(), format, out.as_deref(), output),
+        Command::Sim {
+            file,
+            routine,
+            terrain,
+            controller,
+            trials,
+            seed,
+            record,
+            json,
+            realtime,
+        } => sim::run(
+            &sim::Request {
+                file: &file,
+                routine: routine.as_deref(),
+                terrain: &terrain,
+                controller: controller.as_deref(),
+                trials,
+                seed,
+                record: record.as_deref(),
+                json,
+                realtime,
+            },
+            output,
+        ),
     }
 }

@@ -3,13 +3,11 @@
 
 use super::args::PlanFormat;
 use super::render::render_text;
-use super::{Output, exit};
-use crate::check::scope::Workspace;
+use super::{Output, exit, load};
 use crate::compile::trajectory::Trajectory;
-use crate::diag::{Diagnostic, Severity, has_errors, suggest};
+use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
-use crate::routine::Routine;
 use std::io::Write;
 use std::path::Path;
 
@@ -20,26 +18,11 @@ pub fn run(
     out: Option<&Path>,
     output: Output,
 ) -> i32 {
-    let mut ws = Workspace::new();
-    let checked = match pipeline::check_file(&mut ws, file) {
-        Ok(checked) => checked,
-        Err(err) => {
-            eprintln!("error: cannot read `{}`: {err}", file.display());
-            return exit::USER;
-        }
+    let loaded = match load::routine(file, routine, output) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
-    if has_errors(&ws.diagnostics) {
-        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
-        return exit::USER;
-    }
-    let names = crate::check::routine_names(&ws, checked.module);
-    let selected = match select(&checked.routines, &names, routine, file) {
-        Ok(selected) => selected,
-        Err(message) => {
-            eprintln!("error: {message}");
-            return exit::USAGE;
-        }
-    };
+    let (ws, selected) = (&loaded.ws, &loaded.routine);
     let trajectory = match pipeline::compile_routine(selected) {
         Ok(trajectory) => trajectory,
         Err(diag) => {
@@ -72,44 +55,6 @@ pub fn run(
             exit::USER
         }
     }
-}
-
-fn select<'a>(
-    routines: &'a [Routine],
-    names: &[String],
-    wanted: Option<&str>,
-    file: &Path,
-) -> Result<&'a Routine, String> {
-    let list = || {
-        names
-            .iter()
-            .map(|n| format!("`{n}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let name = match wanted {
-        Some(name) => name,
-        None => match names {
-            [only] => only.as_str(),
-            [] => return Err(format!("`{}` defines no routine", file.display())),
-            _ => {
-                return Err(format!(
-                    "`{}` defines several routines ({}); choose one with --routine",
-                    file.display(),
-                    list()
-                ));
-            }
-        },
-    };
-    routines.iter().find(|r| r.name == name).ok_or_else(|| {
-        let hint = suggest(name, names.iter().map(String::as_str))
-            .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
-        format!(
-            "`{}` has no routine `{name}` (it has {}){hint}",
-            file.display(),
-            list()
-        )
-    })
 }
 
 /// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of SPEC §5.1: every number at full round-trip

@@ -98,3 +98,27 @@ pub(crate) fn with_dive(mut routine: Routine, curve: f64) -> Routine {
     routine.dive = Some(crate::routine::Dive { curve });
     routine
 }
+
+/// The stdlib's own cell and scoop, as routines get them.
+pub(crate) fn stdlib_equipment() -> (Cell, Tool) {
+    let mut ws = crate::check::scope::Workspace::new();
+    let mut diags = Vec::new();
+    let cell = ws
+        .std_item("cell", "lab")
+        .and_then(|n| crate::check::equipment::read_cell(&n, &mut diags));
+    let tool = ws
+        .std_item("tools", "scoop")
+        .and_then(|n| crate::check::equipment::read_tool(&n, &mut diags));
+    assert!(diags.is_empty(), "{diags:?}");
+    (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+}
+
+/// The paper routine with the stdlib's scoop and cell: what a script's routine runs with.
+pub(crate) fn stdlib_paper_routine() -> Routine {
+    let (cell, tool) = stdlib_equipment();
+    Routine {
+        cell,
+        tool,
+        ..paper_routine()
+    }
+}

@@ -83,7 +83,10 @@ impl Guard {
         }
         let z = next.translation.vector.z;
         if z < self.floor_z {
-            return Err(Trip::Floor { z, floor: self.floor_z });
+            return Err(Trip::Floor {
+                z,
+                floor: self.floor_z,
+            });
         }
         Ok(())
     }

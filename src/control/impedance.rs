@@ -16,7 +16,8 @@ pub struct Impedance {
 
 impl Impedance {
     pub fn of(controller: &Controller) -> Impedance {
-        let split = |linear: f64, angular: f64| Vector6::new(linear, linear, linear, angular, angular, angular);
+        let split =
+            |linear: f64, angular: f64| Vector6::new(linear, linear, linear, angular, angular, angular);
         Impedance {
             stiffness: split(controller.stiffness.linear, controller.stiffness.angular),
             damping: split(controller.damping.linear, controller.damping.angular),
@@ -52,7 +53,9 @@ pub fn impedance_step(
 ) -> ToolState {
     let spring_error = diff(attractor_next, &state.pose);
     let acceleration = gains.stiffness.component_mul(&spring_error)
-        + gains.damping.component_mul(&(feedforward_velocity - state.velocity))
+        + gains
+            .damping
+            .component_mul(&(feedforward_velocity - state.velocity))
         + wrench;
     let velocity = state.velocity + acceleration * dt;
     ToolState {
@@ -77,10 +80,27 @@ mod tests {
         let target = pose(Vector3::new(0.61, 0.0, -0.1), 0.0, 0.35, 0.0);
         let mut state = start;
         for _ in 0..2000 {
-            state = impedance_step(&gains, &state, &target, &Vector6::zeros(), &Vector6::zeros(), 0.002);
+            state = impedance_step(
+                &gains,
+                &state,
+                &target,
+                &Vector6::zeros(),
+                &Vector6::zeros(),
+                0.002,
+            );
         }
-        assert!(diff(&target, &state.pose).norm() < 1e-6, "settles on the attractor");
-        let first = impedance_step(&gains, &start, &target, &Vector6::zeros(), &Vector6::zeros(), 0.002);
+        assert!(
+            diff(&target, &state.pose).norm() < 1e-6,
+            "settles on the attractor"
+        );
+        let first = impedance_step(
+            &gains,
+            &start,
+            &target,
+            &Vector6::zeros(),
+            &Vector6::zeros(),
+            0.002,
+        );
         assert!(first.velocity[0] > 0.0 && first.velocity[4] > 0.0);
     }
 
@@ -94,7 +114,11 @@ mod tests {
             state = impedance_step(&gains, &state, &attractor, &Vector6::zeros(), &wrench, 0.002);
         }
         let offset = diff(&state.pose, &attractor);
-        assert!((offset[0] - (-30.0 / 750.0)).abs() < 1e-9, "x offset {}", offset[0]);
+        assert!(
+            (offset[0] - (-30.0 / 750.0)).abs() < 1e-9,
+            "x offset {}",
+            offset[0]
+        );
         assert!((offset[5] - 4.0 / 80.0).abs() < 1e-9, "yaw offset {}", offset[5]);
     }
 
@@ -104,11 +128,18 @@ mod tests {
         let gains = Impedance::of(&paper(ControllerKind::Impedance));
         let v = Vector6::new(0.04, 0.0, 0.0, 0.0, 0.0, 0.0);
         let here = pose(Vector3::new(0.6, 0.0, -0.1), 0.0, 0.0, 0.0);
-        let state = ToolState { pose: here, velocity: v };
+        let state = ToolState {
+            pose: here,
+            velocity: v,
+        };
         let attractor_next = integrate(&here, &(v * 0.002));
         let next = impedance_step(&gains, &state, &attractor_next, &v, &Vector6::zeros(), 0.002);
         // Only the spring acts: K·(v·dt)·dt on x.
         let expected = 0.04 + 750.0 * 0.04 * 0.002 * 0.002;
-        assert!((next.velocity[0] - expected).abs() < 1e-12, "{}", next.velocity[0]);
+        assert!(
+            (next.velocity[0] - expected).abs() < 1e-12,
+            "{}",
+            next.velocity[0]
+        );
     }
 }

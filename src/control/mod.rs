@@ -186,18 +186,37 @@ pub(crate) mod tests {
         Controller {
             name: "paper".into(),
             kind,
-            stiffness: Gain { linear: 750.0, angular: 80.0 },
-            damping: Gain { linear: 320.0, angular: 12.0 },
+            stiffness: Gain {
+                linear: 750.0,
+                angular: 80.0,
+            },
+            damping: Gain {
+                linear: 320.0,
+                angular: 12.0,
+            },
             force_limit: 60.0,
             torque_limit: 10.0,
-            feedforward: Band { cutoff: 0.25, band: 0.5 },
-            feedback: Band { cutoff: 0.0, band: 0.25 },
+            feedforward: Band {
+                cutoff: 0.25,
+                band: 0.5,
+            },
+            feedback: Band {
+                cutoff: 0.0,
+                band: 0.25,
+            },
         }
     }
 
     #[test]
     fn at_zero_load_the_attractor_equals_the_plan_every_tick_and_the_tool_tracks_it() {
-        let routine = with_dive(with_swivel(paper_routine(), 3.0 * std::f64::consts::PI / 16.0, std::f64::consts::PI), 0.5);
+        let routine = with_dive(
+            with_swivel(
+                paper_routine(),
+                3.0 * std::f64::consts::PI / 16.0,
+                std::f64::consts::PI,
+            ),
+            0.5,
+        );
         let trajectory = compile(&routine).expect("the paper routine compiles");
         let control = Control::new(&paper(ControllerKind::Raic), &routine.cell);
         let mut state = ControlState::start(trajectory.samples[0].pose);
@@ -217,7 +236,10 @@ pub(crate) mod tests {
             worst_tracking = worst_tracking.max(error.fixed_rows::<3>(0).norm());
         }
         // The damper's reference is the feedforward velocity, so the lag stays small.
-        assert!(worst_tracking < 0.005, "tool lags the plan by up to {worst_tracking} m");
+        assert!(
+            worst_tracking < 0.005,
+            "tool lags the plan by up to {worst_tracking} m"
+        );
     }
 
     /// A wall at x = 0.60 m, stiff as a buried rock, pushing back along −x.
@@ -266,7 +288,10 @@ pub(crate) mod tests {
         let plan = plan_into_wall(3.0, 0.0);
         let (impedance_peak, _) = push(ControllerKind::Impedance, &plan);
         let (raic_peak, _) = push(ControllerKind::Raic, &plan);
-        assert!(impedance_peak > 60.0, "standard impedance reaches {impedance_peak} N");
+        assert!(
+            impedance_peak > 60.0,
+            "standard impedance reaches {impedance_peak} N"
+        );
         assert!(raic_peak < 60.0, "RAIC reaches {raic_peak} N");
     }
 
@@ -292,7 +317,10 @@ pub(crate) mod tests {
         assert!((moved - expected).abs() < 1e-12, "moved {moved} toward the plan");
         let ahead = pose(Vector3::new(0.63, 0.0, -0.15), 0.0, 0.0, 0.0);
         let step = attractor_update(&tuning, &ahead, &ahead, &attractor, &force);
-        assert_eq!(step.attractor, attractor, "a plan deeper into the force gets no exit");
+        assert_eq!(
+            step.attractor, attractor,
+            "a plan deeper into the force gets no exit"
+        );
     }
 
     #[test]

@@ -126,22 +126,35 @@ pub fn attractor_update(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::pose;
     use crate::control::tests::paper;
+    use crate::geometry::pose;
     use crate::routine::ControllerKind;
     use nalgebra::Vector3;
 
     #[test]
     fn damping_gain_is_one_inside_the_deadband_and_falls_linearly_to_zero() {
         let tuning = RaicTuning::of(&paper(ControllerKind::Raic));
-        let gain = |fx: f64| tuning.feedforward.gain(&Vector6::new(fx, 0.0, 0.0, 0.0, 0.0, 0.0))[0];
-        assert_eq!(gain(0.0), 1.0, "zero load: the erratum's deadband gives 1, not 0.5");
+        let gain = |fx: f64| {
+            tuning
+                .feedforward
+                .gain(&Vector6::new(fx, 0.0, 0.0, 0.0, 0.0, 0.0))[0]
+        };
+        assert_eq!(
+            gain(0.0),
+            1.0,
+            "zero load: the erratum's deadband gives 1, not 0.5"
+        );
         assert_eq!(gain(15.0), 1.0, "c = 25 % of 60 N");
         assert!((gain(30.0) - 0.5).abs() < 1e-12, "halfway through the 30 N band");
         assert_eq!(gain(45.0), 0.0);
         assert_eq!(gain(-30.0), gain(30.0), "symmetric in the sign of the force");
-        let torque = tuning.feedforward.gain(&Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 5.0))[5];
-        assert!((torque - 0.5).abs() < 1e-12, "torque axes scale with T_max = 10 N·m");
+        let torque = tuning
+            .feedforward
+            .gain(&Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 5.0))[5];
+        assert!(
+            (torque - 0.5).abs() < 1e-12,
+            "torque axes scale with T_max = 10 N·m"
+        );
     }
 
     #[test]
@@ -162,7 +175,10 @@ mod tests {
         let e = Vector6::new(-0.01, -0.01, 0.0, 0.0, 0.0, 0.0);
         let kept = gap_closing_dropped(&d, &e);
         assert_eq!(kept[0], 0.0, "x: the plan comes back toward the attractor");
-        assert_eq!(kept[1], -0.001, "y: the plan moves away from it, feedforward kept");
+        assert_eq!(
+            kept[1], -0.001,
+            "y: the plan moves away from it, feedforward kept"
+        );
     }
 
     #[test]

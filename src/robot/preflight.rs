@@ -343,18 +343,8 @@ mod tests {
     use crate::geometry::pose;
     use std::f64::consts::PI;
 
-    /// The stdlib's own cell and scoop, as routines get them.
     fn stdlib() -> (Cell, Tool) {
-        let mut ws = crate::check::scope::Workspace::new();
-        let mut diags = Vec::new();
-        let cell = ws
-            .std_item("cell", "lab")
-            .and_then(|n| crate::check::equipment::read_cell(&n, &mut diags));
-        let tool = ws
-            .std_item("tools", "scoop")
-            .and_then(|n| crate::check::equipment::read_tool(&n, &mut diags));
-        assert!(diags.is_empty(), "{diags:?}");
-        (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+        crate::compile::test_routines::stdlib_equipment()
     }
 
     fn lab() -> Cell {

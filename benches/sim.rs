@@ -1,0 +1,117 @@
+//! Loop and simulator benchmarks (`cargo bench --bench sim`): one control tick (RAIC and
+//! standard impedance, no I/O), the whole simulated tick (control + arm IK + terrain step) in
+//! the middle of a drag, and one scoop end to end on each stdlib terrain. Goals (SPEC §6): the
+//! control tick ≤ 1 µs median; the whole simulated tick ≤ 2 µs, i.e. one scoop on gravel ≥ 1000×
+//! faster than real time on one core.
+
+use nalgebra::Vector6;
+use shovel::backend::sim::SimBackend;
+use shovel::backend::{Backend, Safety, State};
+use shovel::check::scope::Workspace;
+use shovel::check::terrain::read_terrain;
+use shovel::compile::trajectory::Trajectory;
+use shovel::control::{Control, ControlState, plan_at};
+use shovel::pipeline;
+use shovel::robot::preflight::HOME;
+use shovel::routine::Routine;
+use shovel::run::simulate::{Pace, simulate_trial};
+use shovel::terrain::TerrainModel;
+use shovel::terrain::spec::Terrain;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+fn main() {
+    divan::main();
+}
+
+const TERRAINS: [&str; 7] = [
+    "pebbles",
+    "gravel",
+    "slate",
+    "mulch",
+    "soil",
+    "rock_in_soil",
+    "slope_in_gravel",
+];
+
+fn ablation(name: &str) -> (Routine, Trajectory) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/ablation.dig");
+    let mut ws = Workspace::new();
+    let checked = pipeline::check_file(&mut ws, &path).expect("read ablation.dig");
+    let routine = checked
+        .routines
+        .into_iter()
+        .find(|r| r.name == name)
+        .expect("the ablation routine");
+    let (trajectory, _) = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
+    (routine, trajectory)
+}
+
+fn terrain(name: &str) -> Terrain {
+    let mut ws = Workspace::new();
+    let node = ws.std_item("terrains", name).expect("stdlib terrain");
+    read_terrain(&node, &mut Vec::new()).expect("terrain reads")
+}
+
+#[divan::bench(args = ["raic_primitives", "impedance_primitives"])]
+fn control_tick(bencher: divan::Bencher, routine: &str) {
+    let (routine, trajectory) = ablation(routine);
+    let control = Control::new(&routine.controller, &routine.cell);
+    let index = trajectory.samples.len() / 2;
+    let (now, next) = plan_at(&trajectory, index);
+    let mut state = ControlState::start(*now);
+    // A load inside RAIC's band, so every gain is computed on the slow path.
+    let wrench = Vector6::new(-28.0, 6.0, 9.0, 0.4, -1.2, 0.3);
+    bencher.bench_local(|| divan::black_box(control.tick(&mut state, now, next, divan::black_box(&wrench))));
+}
+
+/// 1,000 consecutive simulated ticks from the middle of the drag on gravel: read → control →
+/// command (arm IK + terrain step). Divide the time by 1,000 for one tick.
+#[divan::bench(args = ["raic_primitives", "impedance_pds"])]
+fn simulated_ticks_1000(bencher: divan::Bencher, routine: &str) {
+    let (routine, trajectory) = ablation(routine);
+    let control = Control::new(&routine.controller, &routine.cell);
+    let model = TerrainModel::new(&terrain("gravel"), &routine.cell, &routine.tool, 0).expect("terrain");
+    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
+    let mut state = State {
+        pose: trajectory.samples[0].pose,
+        wrench: Vector6::zeros(),
+        joints: trajectory.joints[0],
+        joint_velocity: [0.0; 6],
+        safety: Safety::Normal,
+    };
+    let mut control_state = ControlState::start(trajectory.samples[0].pose);
+    backend
+        .start(&trajectory.samples[0].pose, &trajectory.joints[0])
+        .expect("start");
+    // Advance to mid-drag at zero load (the same commands the loop would send without a P-stop).
+    let middle = (trajectory.phases.t1 + trajectory.phases.t2) / 2.0;
+    let start_index = (middle / shovel::compile::trajectory::DT) as usize;
+    for index in 0..start_index {
+        let (now, next) = plan_at(&trajectory, index);
+        let out = control.tick(&mut control_state, now, next, &Vector6::zeros());
+        backend.command(&out.command).expect("the arm follows");
+    }
+    bencher
+        .with_inputs(|| (backend.clone(), control_state))
+        .bench_local_values(|(mut backend, mut control_state)| {
+            for index in start_index..start_index + 1000 {
+                backend.read(&mut state).expect("read");
+                let (now, next) = plan_at(&trajectory, index);
+                let out = control.tick(&mut control_state, now, next, &state.wrench);
+                backend.command(&out.command).expect("the arm follows");
+            }
+            divan::black_box(state.wrench)
+        });
+}
+
+/// One whole scoop (one trial, RAIC with the primitives) on each terrain, no recording.
+#[divan::bench(args = TERRAINS, sample_count = 10, sample_size = 1)]
+fn scoop(bencher: divan::Bencher, terrain_name: &str) {
+    let (routine, trajectory) = ablation("raic_primitives");
+    let terrain = terrain(terrain_name);
+    let interrupt = AtomicBool::new(false);
+    bencher.bench_local(|| {
+        simulate_trial(&routine, &trajectory, &terrain, 0, Pace::Fast, None, &interrupt).expect("trial")
+    });
+}

@@ -1,0 +1,195 @@
+//! `shovel sim FILE [--routine R] [--terrain T] [--controller C] [--trials N] [--seed S]
+//! [--record OUT.mcap] [--json]` (SPEC §5): preflight as in `check`, then N trials on the
+//! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial. A P-stop
+//! is a result (exit 0); a joint limit or a guard trip in simulation is a user error (exit 1);
+//! Ctrl-C stops the trial, finalises the recording and exits 130.
+
+use super::render::render_text;
+use super::{Output, exit, load};
+use crate::check::{controller::read_controller, terrain::read_terrain};
+use crate::pipeline;
+use crate::record::{Recorder, RunInfo};
+use crate::robot::preflight::HOME;
+use crate::run::Ending;
+use crate::run::metrics::{Spread, Summary, TrialMetrics};
+use crate::run::simulate::{Pace, simulate_trial};
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+pub struct Request<'a> {
+    pub file: &'a Path,
+    pub routine: Option<&'a str>,
+    pub terrain: &'a str,
+    pub controller: Option<&'a str>,
+    pub trials: u32,
+    pub seed: u64,
+    pub record: Option<&'a Path>,
+    pub json: bool,
+    pub realtime: bool,
+}
+
+pub fn run(request: &Request<'_>, output: Output) -> i32 {
+    let mut loaded = match load::routine(request.file, request.routine, output) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let terrain = match loaded.named("--terrain", request.terrain, "terrain", output, read_terrain) {
+        Ok(terrain) => terrain,
+        Err(code) => return code,
+    };
+    if let Some(text) = request.controller {
+        match loaded.named("--controller", text, "controller", output, read_controller) {
+            Ok(controller) => loaded.routine.controller = controller,
+            Err(code) => return code,
+        }
+    }
+    let routine = &loaded.routine;
+    let trajectory = match pipeline::compile_and_preflight(routine, &HOME) {
+        Ok((trajectory, _)) => trajectory,
+        Err(diag) => {
+            eprint!("{}", render_text(&loaded.ws.sources, &[diag], output.color));
+            return exit::USER;
+        }
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        if let Err(err) = signal_hook::flag::register(signal, Arc::clone(&interrupt)) {
+            eprintln!(
+                "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
+            );
+        }
+    }
+    let mut recorder = match request.record {
+        Some(path) => {
+            let info = RunInfo {
+                routine: routine.name.clone(),
+                source: std::fs::read_to_string(request.file).unwrap_or_default(),
+                controller: format!("{:?}", routine.controller),
+                terrain: format!("{terrain:?}"),
+                seed: request.seed,
+            };
+            match Recorder::create(path, &info) {
+                Ok(recorder) => Some(recorder),
+                Err(err) => {
+                    eprintln!("error: {err}");
+                    return exit::USER;
+                }
+            }
+        }
+        None => None,
+    };
+    let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
+    let mut code = exit::OK;
+    for k in 0..u64::from(request.trials) {
+        let seed = request.seed.wrapping_add(k);
+        let record = if k == 0 { recorder.as_mut() } else { None };
+        let pace = if request.realtime {
+            Pace::Realtime
+        } else {
+            Pace::Fast
+        };
+        let trial = match simulate_trial(routine, &trajectory, &terrain, seed, pace, record, &interrupt) {
+            Ok(trial) => trial,
+            Err(err) => {
+                eprintln!("error: {err}");
+                code = exit::USER;
+                break;
+            }
+        };
+        if request.json {
+            match serde_json::to_string(&trial.metrics) {
+                Ok(line) => println!("{line}"),
+                Err(err) => eprintln!("error: cannot encode the metrics: {err}"),
+            }
+        }
+        match &trial.outcome.ending {
+            Ending::SettleTimeout => eprintln!(
+                "warning: trial {k} (seed {seed}): the tool did not reach the final pose within 3 s after the plan ended"
+            ),
+            Ending::Guard { .. } | Ending::Failed { .. } => {
+                eprintln!(
+                    "error: trial {k} (seed {seed}): {}",
+                    describe(&trial.outcome.ending)
+                );
+                code = exit::USER;
+            }
+            Ending::Interrupted { .. } => code = exit::INTERRUPTED,
+            _ => {}
+        }
+        trials.push(trial.metrics);
+        if code != exit::OK {
+            break;
+        }
+    }
+    if let Some(recorder) = recorder {
+        match recorder.finish() {
+            Ok(_) => {}
+            Err(err) => {
+                eprintln!("error: {err}");
+                code = code.max(exit::USER);
+            }
+        }
+    }
+    if code == exit::INTERRUPTED {
+        eprintln!("interrupted: the simulated arm was stopped; the recording is complete");
+    }
+    if !request.json && !trials.is_empty() {
+        print!("{}", table(&trials, request));
+    }
+    code
+}
+
+fn describe(ending: &Ending) -> String {
+    match ending {
+        Ending::Guard { tick, trip } => format!("at tick {tick}: {trip}; the arm holds its last good pose"),
+        Ending::Failed { message, .. } => format!("{message}; the simulated arm was stopped"),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The human table: one row per metric, mean ± sd over trials.
+fn table(trials: &[TrialMetrics], request: &Request<'_>) -> String {
+    let s = Summary::of(trials);
+    let first = &trials[0];
+    let spread = |x: Spread, unit: &str, digits: usize| {
+        if s.trials > 1 {
+            format!("{:.digits$} ± {:.digits$} {unit}", x.mean, x.sd)
+        } else {
+            format!("{:.digits$} {unit}", x.mean)
+        }
+    };
+    let stops = trials.iter().filter(|t| t.pstop).count();
+    let rows = [
+        (
+            "P-stop rate",
+            format!("{:.0} % ({stops} of {})", s.pstop_rate, s.trials),
+        ),
+        ("completion", spread(s.completion, "%", 1)),
+        ("volume", spread(s.volume_cm3, "cm³", 0)),
+        ("volume, P-stop = 0", spread(s.volume_pstop_zero_cm3, "cm³", 0)),
+        (
+            "peak force",
+            format!(
+                "{}  (max {:.1} N)",
+                spread(s.peak_force_n, "N", 1),
+                s.max_peak_force_n
+            ),
+        ),
+        ("peak torque", spread(s.peak_torque_nm, "N·m", 2)),
+        ("duration", spread(s.duration_s, "s", 2)),
+    ];
+    let mut out = format!(
+        "routine `{}` · terrain `{}` · controller `{}` · {} trial{} from seed {}\n",
+        first.routine,
+        first.terrain,
+        first.controller,
+        s.trials,
+        if s.trials == 1 { "" } else { "s" },
+        request.seed
+    );
+    for (name, value) in rows {
+        out.push_str(&format!("  {name:<20} {value}\n"));
+    }
+    out
+}

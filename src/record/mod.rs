@@ -1,0 +1,318 @@
+//! Recordings (SPEC §5.1): an MCAP file per run, JSON messages with JSON Schemas, readable by the
+//! official `mcap` readers and by Foxglove. The recorder sits beside the control loop: each tick
+//! the loop hands [`Recorder::tick`] a plain [`TickRecord`] (a `Copy` value), which is pushed
+//! into a wait-free single-producer ring ([`rtrb`]) — no allocation, no lock, no I/O on the tick
+//! path (SPEC §3.3). A writer thread (`writer.rs`) pops the ring, encodes the messages
+//! ([`message`], shaped by [`schema`]) and writes zstd-compressed, indexed chunks.
+//!
+//! | channel | schema | per |
+//! |---|---|---|
+//! | `/plan`, `/attractor`, `/tool` | `foxglove.PoseInFrame` (frame `base`) | tick |
+//! | `/tf` | `foxglove.FrameTransform` (`base` → `tool`) | tick |
+//! | `/wrench` | `shovel.Wrench` | tick |
+//! | `/gains` | `shovel.Gains` | tick |
+//! | `/joints` | `shovel.Joints` | tick |
+//! | `/phase` | `shovel.Phase` | tick |
+//! | `/events` | `foxglove.Log` | [`Recorder::event`] |
+//! | `/terrain` | `foxglove.Grid` | [`Recorder::terrain`] |
+//!
+//! Time: tick k is at log_time = publish_time = k · 2 000 000 ns from the start of the run, and
+//! every `timestamp` field is the same time as `{sec, nsec}`. Nothing reads the wall clock, so the
+//! same inputs give byte-identical files.
+//!
+//! Completeness: [`Recorder::finish`] drains the ring and writes the summary; if it is never
+//! called (an error return, a panic unwinding through the loop), `Drop` does the same, best
+//! effort. Only a hard kill loses the unfinished last chunk (about 0.2 s of ticks).
+//!
+//! Nothing is ever dropped: when the ring is full (the writer has fallen ~8 s of robot time
+//! behind, or a simulation outruns it), [`Recorder::tick`] waits for room — spinning, then
+//! yielding — rather than losing data. On the robot at 500 Hz the writer keeps up with a wide
+//! margin (see the throughput test in `tests/recording.rs`); a simulation is paced by it.
+
+mod channel;
+mod error;
+pub mod message;
+pub mod schema;
+mod writer;
+
+pub use channel::Channel;
+pub use error::RecordError;
+pub use writer::{CHUNK_SIZE, LIBRARY};
+
+use crate::compile::trajectory::Phase;
+use crate::geometry::Pose;
+use nalgebra::Vector6;
+use rtrb::{Producer, PushError, RingBuffer};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::thread::JoinHandle;
+use writer::{Item, Sink, Written};
+
+/// Ring capacity in items: 4096 ticks, about 8 s at 500 Hz (≈ 1.8 MB, touched once at creation
+/// so the tick path takes no page faults).
+pub const RING_CAPACITY: usize = 4096;
+
+/// The state of one tick, as the loop hands it over (SPEC §5.1: the state at the start of tick t
+/// and what tick t computed from it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TickRecord {
+    /// t = tick · DT; log_time = publish_time = tick · 2 000 000 ns exactly.
+    pub tick: u64,
+    /// T_plan(t) (held at the final pose after the plan ends).
+    pub plan: Pose,
+    /// T_att(t).
+    pub attractor: Pose,
+    /// T(t), the controller pose.
+    pub tool: Pose,
+    /// The f used by tick t, translation first [fx, fy, fz, τx, τy, τz] (N, N·m; world axes, at
+    /// the TCP).
+    pub wrench: Vector6<f64>,
+    /// diag(D), translation first.
+    pub feedforward: [f64; 6],
+    /// diag(F), translation first.
+    pub feedback: [f64; 6],
+    /// Joint angles (rad), base to wrist 3.
+    pub joints: [f64; 6],
+    /// Joint velocities (rad/s).
+    pub joint_velocity: [f64; 6],
+    /// The plan's phase; `None` once the plan has ended (`settle`).
+    pub phase: Option<Phase>,
+}
+
+/// What the run is: written into the metadata record `shovel`.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RunInfo {
+    pub routine: String,
+    /// The routine's `.dig` source text.
+    pub source: String,
+    /// The controller and its parameters, as text (e.g. its JSON).
+    pub controller: String,
+    /// The terrain (`pebbles`, …), or the robot's host for a run on the UR5e.
+    pub terrain: String,
+    pub seed: u64,
+}
+
+impl RunInfo {
+    /// The `shovel` metadata record, every value a string: `routine`, `source`, `controller`,
+    /// `terrain`, `seed`, `version` (the shovel version), `dt_ns` and a note on `time`.
+    pub fn metadata(&self) -> BTreeMap<String, String> {
+        let fields = [
+            ("routine", self.routine.clone()),
+            ("source", self.source.clone()),
+            ("controller", self.controller.clone()),
+            ("terrain", self.terrain.clone()),
+            ("seed", self.seed.to_string()),
+            ("version", env!("CARGO_PKG_VERSION").to_owned()),
+            ("dt_ns", message::DT_NS.to_string()),
+            (
+                "time",
+                "log_time = publish_time = tick · dt_ns since the run's start".to_owned(),
+            ),
+        ];
+        fields.into_iter().map(|(k, v)| (k.to_owned(), v)).collect()
+    }
+}
+
+/// Severity of an `/events` message (Foxglove log levels INFO, WARNING, ERROR).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Info,
+    Warning,
+    Error,
+}
+
+/// A height map: `heights[row * columns + column]`, rows along +y, columns along +x, the first
+/// cell's corner at (origin_x, origin_y, z) in the base frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridSnapshot {
+    pub origin_x: f64,
+    pub origin_y: f64,
+    pub z: f64,
+    /// Cell edge length (m), the same along x and y.
+    pub cell_size: f64,
+    pub columns: u32,
+    pub rows: u32,
+    /// Heights (m), `columns × rows` of them (a grid of another length is not recorded; a
+    /// warning on `/events` says so).
+    pub heights: Vec<f32>,
+}
+
+/// What a finished recording holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordingSummary {
+    pub path: PathBuf,
+    /// Messages per topic, every channel listed.
+    pub messages: BTreeMap<String, u64>,
+    pub ticks: u64,
+    /// File size in bytes.
+    pub bytes: u64,
+}
+
+/// An open recording. See the module docs.
+pub struct Recorder {
+    path: PathBuf,
+    items: Producer<Item>,
+    /// `None` once finished (by [`Recorder::finish`] or by `Drop`).
+    thread: Option<JoinHandle<Result<Written, RecordError>>>,
+}
+
+impl Recorder {
+    /// Creates the file at `path` (replacing one that is there), writes the header, schemas,
+    /// channels and the `shovel` metadata, and starts the writer thread.
+    pub fn create(path: &Path, info: &RunInfo) -> Result<Recorder, RecordError> {
+        let sink = Sink::create(path, info)?;
+        let (mut items, mut ring_end) = RingBuffer::new(RING_CAPACITY);
+        // Touch every slot once, so the first pass of the loop through the ring takes no page
+        // faults.
+        while items.push(Item::End).is_ok() {}
+        while ring_end.pop().is_ok() {}
+        let thread = std::thread::Builder::new()
+            .name("shovel-record".to_owned())
+            .spawn(move || sink.run(ring_end))
+            .map_err(|source| RecordError::Spawn {
+                path: path.to_owned(),
+                source,
+            })?;
+        Ok(Recorder {
+            path: path.to_owned(),
+            items,
+            thread: Some(thread),
+        })
+    }
+
+    /// Records one tick. Wait-free unless the ring is full: no allocation, no lock, no I/O (the
+    /// record is copied into a preallocated slot). When the ring is full it waits for room, so
+    /// nothing is ever dropped.
+    pub fn tick(&mut self, record: &TickRecord) {
+        self.push(Item::Tick(*record));
+    }
+
+    /// A `foxglove.Log` message on `/events` (name `shovel`) at tick `tick`'s time. The string
+    /// is moved into the ring (no allocation here); keep it off the per-tick path all the same.
+    pub fn event(&mut self, tick: u64, level: Level, message: String) {
+        self.push(Item::Event { tick, level, message });
+    }
+
+    /// A `foxglove.Grid` message on `/terrain` at tick `tick`'s time: frame `base`, one
+    /// `float32` field `height`, the cells base64-encoded.
+    pub fn terrain(&mut self, tick: u64, grid: GridSnapshot) {
+        self.push(Item::Terrain { tick, grid });
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Drains the ring, writes the summary section (channel, schema, chunk and metadata indexes,
+    /// statistics) and the footer, and joins the writer thread. Returns the first error the
+    /// writer met, if any (the file is then finished as far as it could be).
+    pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
+        self.close()
+    }
+
+    fn close(&mut self) -> Result<RecordingSummary, RecordError> {
+        let path = self.path.clone();
+        // Only `finish` and `Drop` take the handle, and `finish` consumes the recorder.
+        let Some(thread) = self.thread.take() else {
+            return Err(RecordError::Panicked { path });
+        };
+        self.push(Item::End);
+        let written = thread
+            .join()
+            .map_err(|_| RecordError::Panicked { path: path.clone() })??;
+        let messages = Channel::ALL
+            .iter()
+            .map(|c| (c.topic().to_owned(), written.messages[c.index()]))
+            .collect();
+        Ok(RecordingSummary {
+            path,
+            messages,
+            ticks: written.ticks,
+            bytes: written.bytes,
+        })
+    }
+
+    /// Pushes into the ring, waiting for room while the writer is alive; if the writer thread
+    /// has died (it panicked) the item has nowhere to go and is dropped.
+    fn push(&mut self, mut item: Item) {
+        let mut spins = 0u32;
+        loop {
+            match self.items.push(item) {
+                Ok(()) => return,
+                Err(PushError::Full(back)) => {
+                    if self.items.is_abandoned() {
+                        return;
+                    }
+                    item = back;
+                    if spins < 100 {
+                        spins += 1;
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::yield_now();
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl Drop for Recorder {
+    /// A recorder that was not finished (an early return, a panic unwinding through the loop)
+    /// still drains and finishes its file; errors are dropped here, `finish` reports them.
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.close();
+        }
+    }
+}
+
+impl std::fmt::Debug for Recorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recorder")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_channel_has_a_schema() {
+        for channel in Channel::ALL {
+            assert!(
+                schema::json_schema(channel.schema()).is_some(),
+                "{}",
+                channel.topic()
+            );
+        }
+    }
+
+    #[test]
+    fn metadata_has_the_run_and_the_version() {
+        let info = RunInfo {
+            routine: "r".into(),
+            seed: 7,
+            ..RunInfo::default()
+        };
+        let metadata = info.metadata();
+        assert_eq!(metadata["routine"], "r");
+        assert_eq!(metadata["seed"], "7");
+        assert_eq!(metadata["version"], env!("CARGO_PKG_VERSION"));
+        for key in ["source", "controller", "terrain", "dt_ns"] {
+            assert!(metadata.contains_key(key), "{key}");
+        }
+    }
+
+    #[test]
+    fn a_tick_record_fits_a_ring_slot_without_boxing() {
+        // The ring holds items by value; keep them small enough that 4096 of them stay a few MB.
+        assert!(
+            std::mem::size_of::<Item>() <= 512,
+            "{}",
+            std::mem::size_of::<Item>()
+        );
+    }
+}

@@ -1,0 +1,133 @@
+//! One simulated trial (SPEC §5, §6): the terrain model for a seed, the simulator backend, the
+//! loop, and the metrics of §5.1 — with the recording, when asked for, written beside it: the
+//! height map at the start and the end, the run's end and its metrics on `/events`.
+
+use super::metrics::TrialMetrics;
+use super::{Ending, Outcome, run};
+use crate::backend::sim::SimBackend;
+use crate::compile::trajectory::Trajectory;
+use crate::control::Control;
+use crate::record::{GridSnapshot, Level, Recorder};
+use crate::routine::Routine;
+use crate::terrain::TerrainModel;
+use crate::terrain::spec::Terrain;
+use std::sync::atomic::AtomicBool;
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum SimError {
+    #[error("the trajectory of routine `{0}` has not passed preflight")]
+    NotPreflighted(String),
+    #[error("terrain `{terrain}`: {source}")]
+    Terrain {
+        terrain: String,
+        source: crate::terrain::TerrainError,
+    },
+}
+
+/// How fast a trial runs: as fast as the CPU allows, or at the robot's 500 Hz.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pace {
+    Fast,
+    Realtime,
+}
+
+/// A trial's metrics and how its loop ended.
+#[derive(Debug, Clone)]
+pub struct Trial {
+    pub metrics: TrialMetrics,
+    pub outcome: Outcome,
+}
+
+/// Runs `trajectory` (compiled from `routine`, preflight passed) once on `terrain` with `seed`.
+pub fn simulate_trial(
+    routine: &Routine,
+    trajectory: &Trajectory,
+    terrain: &Terrain,
+    seed: u64,
+    pace: Pace,
+    mut recorder: Option<&mut Recorder>,
+    interrupt: &AtomicBool,
+) -> Result<Trial, SimError> {
+    let Some(start_joints) = trajectory.joints.first() else {
+        return Err(SimError::NotPreflighted(routine.name.clone()));
+    };
+    let model = TerrainModel::new(terrain, &routine.cell, &routine.tool, seed).map_err(|source| {
+        SimError::Terrain {
+            terrain: terrain.name.clone(),
+            source,
+        }
+    })?;
+    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
+    if pace == Pace::Realtime {
+        backend = backend.realtime();
+    }
+    if let Some(r) = recorder.as_deref_mut() {
+        r.terrain(0, snapshot(&backend.medium));
+    }
+    let control = Control::new(&routine.controller, &routine.cell);
+    let outcome = run(
+        &mut backend,
+        trajectory,
+        &control,
+        start_joints,
+        recorder.as_deref_mut(),
+        interrupt,
+    );
+    let metrics = TrialMetrics {
+        routine: routine.name.clone(),
+        terrain: terrain.name.clone(),
+        controller: routine.controller.name.clone(),
+        seed,
+        volume_cm3: backend.medium.held_volume() * 1e6,
+        pstop: outcome.ending.is_pstop(),
+        completion: outcome.completion,
+        peak_force_n: outcome.peak_force,
+        peak_torque_nm: outcome.peak_torque,
+        duration_s: outcome.duration(),
+        ending: ending_name(&outcome.ending),
+    };
+    if let Some(r) = recorder {
+        if let Some(cause) = backend.stop_cause {
+            r.event(
+                cause.tick,
+                Level::Warning,
+                format!(
+                    "protective stop: |f| = {:.1} N, |τ| = {:.2} N·m (cell limits {} N, {} N·m)",
+                    cause.force, cause.torque, routine.cell.force_limit, routine.cell.torque_limit
+                ),
+            );
+        }
+        r.terrain(outcome.ticks, snapshot(&backend.medium));
+        let line = serde_json::to_string(&metrics).unwrap_or_else(|e| format!("metrics unavailable: {e}"));
+        r.event(outcome.ticks, Level::Info, format!("metrics {line}"));
+    }
+    Ok(Trial { metrics, outcome })
+}
+
+/// The `ending` field of a metrics line.
+pub fn ending_name(ending: &Ending) -> &'static str {
+    match ending {
+        Ending::Completed => "completed",
+        Ending::SettleTimeout => "settle_timeout",
+        Ending::ProtectiveStop { .. } => "pstop",
+        Ending::EmergencyStop { .. } => "estop",
+        Ending::Guard { .. } => "guard",
+        Ending::Failed { .. } => "failed",
+        Ending::Interrupted { .. } => "interrupted",
+    }
+}
+
+/// The height map as a recording's grid message.
+fn snapshot(model: &TerrainModel) -> GridSnapshot {
+    let view = model.heightmap();
+    GridSnapshot {
+        origin_x: view.origin[0],
+        origin_y: view.origin[1],
+        z: 0.0,
+        cell_size: view.cell,
+        columns: view.columns as u32,
+        rows: view.rows as u32,
+        heights: view.heights.iter().map(|&h| h as f32).collect(),
+    }
+}

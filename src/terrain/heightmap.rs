@@ -1,0 +1,295 @@
+//! The bed's free surface: a 2.5-D height grid over the cell's box (SPEC §6; the `soil_dynamics_cpp`
+//! / OceanWATERS style of the reference's recipe §6 [est]). Every other part of the terrain model
+//! reads depths from it; the cutting edge lowers it ([`HeightMap::lower_to`]) and spilled material
+//! is put back on it ([`HeightMap::deposit`]). Heights are f64 so that volume bookkeeping closes to
+//! rounding error.
+
+use super::TerrainError;
+use crate::routine::Cell;
+use nalgebra::Vector2;
+
+/// Most cells a map may have (0.6 m × 0.9 m at 1 mm is 540 000).
+pub const MAX_CELLS: usize = 1_000_000;
+
+/// Largest half-width of a deposit patch in cells (a 1.5 L heap at 30° needs about 28).
+const MAX_DEPOSIT_RADIUS_CELLS: isize = 32;
+
+/// A row-major height grid (rows along y, each row a run of x cells).
+#[derive(Debug, Clone)]
+pub struct HeightMap {
+    /// World (x, y) of the corner of cell [0, 0] (m).
+    origin: Vector2<f64>,
+    /// Cell edge length (m).
+    cell: f64,
+    inverse_cell: f64,
+    columns: usize,
+    rows: usize,
+    /// Surface height z of each cell (m), `heights[row * columns + column]`.
+    heights: Vec<f64>,
+    /// The box bottom (m): nothing is cut below it.
+    bottom: f64,
+}
+
+/// A read-only view of the map for recordings.
+#[derive(Debug, Clone, Copy)]
+pub struct HeightMapView<'a> {
+    /// World (x, y) of the corner of cell [0, 0] (m).
+    pub origin: [f64; 2],
+    /// Cell edge length (m).
+    pub cell: f64,
+    /// Cells along x.
+    pub columns: usize,
+    /// Cells along y.
+    pub rows: usize,
+    /// Surface z (m), f64, row-major: `heights[row * columns + column]`, rows along y.
+    pub heights: &'a [f64],
+}
+
+impl HeightMap {
+    /// A flat bed at the box surface with grain-scale roughness: every cell is offset by a
+    /// uniform random amount in ±`roughness` (m). Grains stick out of a levelled bed by about a
+    /// quarter of their size [est]; the caller chooses the amplitude.
+    pub fn new(
+        cell_box: &Cell,
+        resolution: f64,
+        roughness: f64,
+        rng: &mut fastrand::Rng,
+    ) -> Result<Self, TerrainError> {
+        let size_x = cell_box.box_max.x - cell_box.box_min.x;
+        let size_y = cell_box.box_max.y - cell_box.box_min.y;
+        let depth = cell_box.box_max.z - cell_box.box_min.z;
+        let finite = [size_x, size_y, depth, resolution, roughness]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite || size_x <= 0.0 || size_y <= 0.0 || depth <= 0.0 {
+            return Err(TerrainError::Box {
+                size_x,
+                size_y,
+                depth,
+            });
+        }
+        if resolution <= 0.0 || resolution > size_x.min(size_y) {
+            return Err(TerrainError::Resolution { resolution, cells: 0 });
+        }
+        let columns = (size_x / resolution - 1e-9).ceil().max(1.0);
+        let rows = (size_y / resolution - 1e-9).ceil().max(1.0);
+        if columns * rows > MAX_CELLS as f64 {
+            return Err(TerrainError::Resolution {
+                resolution,
+                cells: (columns * rows) as usize,
+            });
+        }
+        let (columns, rows) = (columns as usize, rows as usize);
+        let surface = cell_box.box_max.z;
+        let amplitude = roughness.clamp(0.0, 0.5 * depth);
+        let heights = (0..columns * rows)
+            .map(|_| surface + amplitude * (2.0 * rng.f64() - 1.0))
+            .collect();
+        Ok(Self {
+            origin: Vector2::new(cell_box.box_min.x, cell_box.box_min.y),
+            cell: resolution,
+            inverse_cell: 1.0 / resolution,
+            columns,
+            rows,
+            heights,
+            bottom: cell_box.box_min.z,
+        })
+    }
+
+    pub fn cell_size(&self) -> f64 {
+        self.cell
+    }
+
+    pub fn cell_area(&self) -> f64 {
+        self.cell * self.cell
+    }
+
+    /// The index of the cell under world (x, y), or `None` outside the box (no material there).
+    #[inline]
+    pub fn index(&self, x: f64, y: f64) -> Option<usize> {
+        let u = (x - self.origin.x) * self.inverse_cell;
+        let v = (y - self.origin.y) * self.inverse_cell;
+        // `!(u >= 0)` also rejects NaN.
+        if !(u >= 0.0 && v >= 0.0) {
+            return None;
+        }
+        let (column, row) = (u as usize, v as usize);
+        (column < self.columns && row < self.rows).then_some(row * self.columns + column)
+    }
+
+    /// The surface height under world (x, y), `None` outside the box.
+    #[inline]
+    pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
+        self.index(x, y).map(|i| self.heights[i])
+    }
+
+    /// Cuts cell `index` down to `z` (never below the box bottom); returns the bank volume
+    /// removed (m³), 0 when the surface is already at or below `z`.
+    #[inline]
+    pub fn lower_to(&mut self, index: usize, z: f64) -> f64 {
+        let z = z.max(self.bottom);
+        match self.heights.get_mut(index) {
+            Some(h) if *h > z => {
+                let removed = (*h - z) * self.cell * self.cell;
+                *h = z;
+                removed
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Spreads `volume` (m³) evenly over a square patch centred under world (x, y), as wide as
+    /// the cone the whole pile there (`pile` m³, this deposit included) would form at the repose
+    /// angle: r = ∛(3V / (π tan ψ)). Successive layers of a growing pile widen with it, which
+    /// keeps it near its repose slope without an avalanche pass. Returns the share that landed
+    /// inside the box; the rest fell outside it.
+    pub fn deposit(&mut self, x: f64, y: f64, volume: f64, pile: f64, tan_repose: f64) -> f64 {
+        if !(volume > 0.0) {
+            return 0.0;
+        }
+        let pile = pile.max(volume);
+        let cone_radius = (3.0 * pile / (std::f64::consts::PI * tan_repose.max(0.1))).cbrt();
+        let radius = ((cone_radius * self.inverse_cell).round() as isize).clamp(1, MAX_DEPOSIT_RADIUS_CELLS);
+        let side = 2 * radius + 1;
+        let per_cell = volume / (side * side) as f64;
+        let rise = per_cell * self.inverse_cell * self.inverse_cell;
+        let centre_column = ((x - self.origin.x) * self.inverse_cell).floor();
+        let centre_row = ((y - self.origin.y) * self.inverse_cell).floor();
+        if !(centre_column.is_finite() && centre_row.is_finite()) {
+            return 0.0;
+        }
+        let (centre_column, centre_row) = (centre_column as isize, centre_row as isize);
+        let mut landed = 0.0;
+        for dr in -radius..=radius {
+            let row = centre_row + dr;
+            if row < 0 || row >= self.rows as isize {
+                continue;
+            }
+            for dc in -radius..=radius {
+                let column = centre_column + dc;
+                if column < 0 || column >= self.columns as isize {
+                    continue;
+                }
+                self.heights[row as usize * self.columns + column as usize] += rise;
+                landed += per_cell;
+            }
+        }
+        landed
+    }
+
+    /// Bank volume of material above the box bottom (m³), for conservation checks.
+    pub fn volume(&self) -> f64 {
+        let area = self.cell_area();
+        self.heights.iter().map(|h| (h - self.bottom) * area).sum()
+    }
+
+    pub fn view(&self) -> HeightMapView<'_> {
+        HeightMapView {
+            origin: [self.origin.x, self.origin.y],
+            cell: self.cell,
+            columns: self.columns,
+            rows: self.rows,
+            heights: &self.heights,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::test_support::lab_cell;
+
+    fn flat(resolution: f64) -> HeightMap {
+        let mut rng = fastrand::Rng::with_seed(1);
+        HeightMap::new(&lab_cell(), resolution, 0.0, &mut rng).expect("valid map")
+    }
+
+    /// The grid covers the 0.6 m × 0.9 m box with 5 mm cells and starts at the box surface.
+    #[test]
+    fn covers_the_box_at_its_surface() {
+        let map = flat(0.005);
+        let view = map.view();
+        assert_eq!((view.columns, view.rows), (120, 180));
+        assert_eq!(map.height_at(0.40, 0.0), Some(-0.10));
+        assert_eq!(map.height_at(0.10, 0.0), None, "outside the box there is no bed");
+        assert_eq!(map.height_at(f64::NAN, 0.0), None);
+        assert!((map.volume() - 0.6 * 0.9 * 0.2).abs() < 1e-9);
+    }
+
+    /// Too many cells (or none) is impossible geometry, not a panic.
+    #[test]
+    fn rejects_resolutions_outside_the_sane_range() {
+        let mut rng = fastrand::Rng::with_seed(1);
+        assert!(HeightMap::new(&lab_cell(), 0.0005, 0.0, &mut rng).is_err());
+        assert!(HeightMap::new(&lab_cell(), 0.0, 0.0, &mut rng).is_err());
+        assert!(HeightMap::new(&lab_cell(), f64::NAN, 0.0, &mut rng).is_err());
+        assert!(HeightMap::new(&lab_cell(), 2.0, 0.0, &mut rng).is_err());
+    }
+
+    /// Cutting removes exactly the volume between the old and the new surface; depositing adds
+    /// it back, so a cut followed by a deposit of the same volume conserves the bed.
+    #[test]
+    fn cut_and_deposit_conserve_volume() {
+        let mut map = flat(0.005);
+        let before = map.volume();
+        let index = map.index(0.40, 0.0).expect("inside");
+        let removed = map.lower_to(index, -0.12);
+        assert!((removed - 0.02 * 0.005 * 0.005).abs() < 1e-15);
+        assert_eq!(
+            map.lower_to(index, -0.11),
+            0.0,
+            "a cut surface is not cut again higher up"
+        );
+        let landed = map.deposit(0.40, 0.0, removed, removed, 0.7);
+        assert!((landed - removed).abs() < 1e-18);
+        assert!((map.volume() - before).abs() < 1e-12);
+    }
+
+    /// Material dropped outside the footprint does not land on the bed.
+    #[test]
+    fn deposit_outside_the_box_is_reported_as_not_landed() {
+        let mut map = flat(0.005);
+        assert_eq!(map.deposit(1.5, 0.0, 1e-6, 1e-6, 0.7), 0.0);
+        let half = map.deposit(0.15, 0.0, 25e-9, 25e-9, 0.7);
+        assert!(
+            half > 0.0 && half < 25e-9,
+            "a patch on the edge lands only partly"
+        );
+    }
+
+    /// A large spill spreads as wide as its repose cone instead of standing as a column.
+    #[test]
+    fn large_deposits_spread() {
+        let mut map = flat(0.005);
+        map.deposit(0.45, 0.0, 1e-3, 1e-3, 0.7);
+        let peak = map.view().heights.iter().fold(f64::MIN, |a, &b| a.max(b));
+        assert!(peak + 0.10 < 0.05, "a 1 L spill rises {} m", peak + 0.10);
+        // The same litre in 1000 small spills on one spot stays a low pile too.
+        let mut map = flat(0.005);
+        for k in 1..=1000 {
+            map.deposit(0.45, 0.0, 1e-6, k as f64 * 1e-6, 0.7);
+        }
+        let peak = map.view().heights.iter().fold(f64::MIN, |a, &b| a.max(b));
+        assert!(peak + 0.10 < 0.10, "1000 small spills rise {} m", peak + 0.10);
+        assert!((map.volume() - 0.6 * 0.9 * 0.2 - 1e-3).abs() < 1e-9);
+    }
+
+    /// Roughness is seeded: same seed, same bed; another seed, another bed.
+    #[test]
+    fn roughness_is_seeded() {
+        let make = |seed| {
+            let mut rng = fastrand::Rng::with_seed(seed);
+            HeightMap::new(&lab_cell(), 0.005, 0.002, &mut rng).expect("valid")
+        };
+        let (a, b, c) = (make(7), make(7), make(8));
+        assert_eq!(a.view().heights, b.view().heights);
+        assert_ne!(a.view().heights, c.view().heights);
+        let spread = a
+            .view()
+            .heights
+            .iter()
+            .map(|h| (h + 0.10).abs())
+            .fold(0.0, f64::max);
+        assert!(spread <= 0.002 && spread > 0.0015);
+    }
+}

@@ -1,0 +1,252 @@
+//! Hidden rigid obstacles (SPEC §4.4, §6): a buried rock sphere and a bedrock plane. Contact is a
+//! stiff penalty per element: every element (and edge sample) inside an obstacle is pushed out
+//! along the obstacle's outward normal, plus Coulomb friction against its sliding.
+//!
+//! **Stiffness distribution.** The spec's stiffness is the whole tool's (scoop, wrist and sensor
+//! compliance in series), so the total normal force is `k × (deepest penetration)` whether one
+//! corner or the whole flat bottom touches, and it is shared among the touching elements in
+//! proportion to their penetration: a flat contact then has effective stiffness exactly k, and the
+//! force is continuous and monotone in penetration.
+//!
+//! **Stability.** The arm is kinematic but the controller integrates M ẍ = … + f explicitly at
+//! dt = 2 ms with M = 1 kg: contact stiffness above about 5·10⁵ N/m makes ω·dt = √(k/M)·dt > 2 and
+//! the loop unstable. The stdlib scenes use 2·10⁵ N/m.
+
+use crate::terrain::spec::{Bedrock, Rock};
+use nalgebra::Vector3;
+
+/// Rock–steel sliding friction coefficient [est: dry steel on stone is commonly 0.4–0.6].
+pub const ROCK_FRICTION: f64 = 0.5;
+/// Speed (m/s) below which contact friction ramps to zero.
+const FRICTION_SPEED: f64 = 1e-3;
+
+/// One obstacle's outward normal and penetration at a point, if the point is inside it.
+#[derive(Debug, Clone, Copy)]
+pub enum Obstacle {
+    Rock(Rock),
+    /// A plane with an upward unit normal through `point`, limited to the box footprint.
+    Bedrock {
+        point: Vector3<f64>,
+        normal: Vector3<f64>,
+        stiffness: f64,
+        footprint_min: [f64; 2],
+        footprint_max: [f64; 2],
+    },
+}
+
+impl Obstacle {
+    /// The bedrock plane through `from` and `to` (x, z), across the whole width; `None` when the
+    /// two points coincide.
+    pub fn bedrock(bedrock: &Bedrock, footprint_min: [f64; 2], footprint_max: [f64; 2]) -> Option<Self> {
+        let dx = bedrock.to.x - bedrock.from.x;
+        let dz = bedrock.to.y - bedrock.from.y;
+        let length = (dx * dx + dz * dz).sqrt();
+        if !(length > 1e-9) {
+            return None;
+        }
+        // Perpendicular to (dx, 0, dz), pointing up.
+        let mut normal = Vector3::new(-dz, 0.0, dx) / length;
+        if normal.z < 0.0 {
+            normal = -normal;
+        }
+        Some(Self::Bedrock {
+            point: Vector3::new(bedrock.from.x, 0.0, bedrock.from.y),
+            normal,
+            stiffness: bedrock.stiffness,
+            footprint_min,
+            footprint_max,
+        })
+    }
+
+    pub fn stiffness(&self) -> f64 {
+        match self {
+            Obstacle::Rock(rock) => rock.stiffness,
+            Obstacle::Bedrock { stiffness, .. } => *stiffness,
+        }
+    }
+
+    /// (penetration depth > 0, outward unit normal) when `p` is inside the obstacle.
+    #[inline]
+    pub fn penetration(&self, p: &Vector3<f64>) -> Option<(f64, Vector3<f64>)> {
+        match self {
+            Obstacle::Rock(rock) => {
+                let offset = p - rock.center;
+                let d2 = offset.norm_squared();
+                if d2 >= rock.radius * rock.radius {
+                    return None;
+                }
+                let distance = d2.sqrt();
+                let normal = if distance > 1e-12 {
+                    offset / distance
+                } else {
+                    Vector3::z()
+                };
+                Some((rock.radius - distance, normal))
+            }
+            Obstacle::Bedrock {
+                point,
+                normal,
+                footprint_min,
+                footprint_max,
+                ..
+            } => {
+                let inside = p.x >= footprint_min[0]
+                    && p.x <= footprint_max[0]
+                    && p.y >= footprint_min[1]
+                    && p.y <= footprint_max[1];
+                let signed = (p - point).dot(normal);
+                (inside && signed < 0.0).then_some((-signed, *normal))
+            }
+        }
+    }
+}
+
+/// Accumulates one obstacle's contact over the elements of a step, then scales it so the normal
+/// force is k × (deepest penetration).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactSum {
+    deepest: f64,
+    total_penetration: f64,
+    normal_force: Vector3<f64>,
+    normal_torque: Vector3<f64>,
+    friction_force: Vector3<f64>,
+    friction_torque: Vector3<f64>,
+}
+
+impl ContactSum {
+    /// Adds an element at lever arm `arm` (from the TCP) with velocity `velocity`.
+    #[inline]
+    pub fn add(
+        &mut self,
+        penetration: f64,
+        normal: &Vector3<f64>,
+        arm: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+    ) {
+        self.deepest = self.deepest.max(penetration);
+        self.total_penetration += penetration;
+        let push = normal * penetration;
+        self.normal_force += push;
+        self.normal_torque += arm.cross(&push);
+        let sliding = velocity - normal * velocity.dot(normal);
+        let speed = sliding.norm();
+        if speed > 1e-12 {
+            let drag = sliding * (-penetration * (speed / FRICTION_SPEED).min(1.0) / speed);
+            self.friction_force += drag;
+            self.friction_torque += arm.cross(&drag);
+        }
+    }
+
+    /// The wrench [f; τ] (N, N·m about the TCP) for contact stiffness `stiffness` (N/m).
+    pub fn wrench(&self, stiffness: f64) -> (Vector3<f64>, Vector3<f64>) {
+        if !(self.total_penetration > 0.0) {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        let scale = stiffness * self.deepest / self.total_penetration;
+        (
+            (self.normal_force + self.friction_force * ROCK_FRICTION) * scale,
+            (self.normal_torque + self.friction_torque * ROCK_FRICTION) * scale,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector2;
+
+    fn rock() -> Obstacle {
+        Obstacle::Rock(Rock {
+            center: Vector3::new(0.38, 0.0, -0.20),
+            radius: 0.05,
+            stiffness: 2e5,
+        })
+    }
+
+    /// Pressing into the rock's top: the force points out along the surface normal (up) and
+    /// grows linearly with penetration at the given stiffness.
+    #[test]
+    fn rock_force_grows_with_penetration_along_the_normal() {
+        let obstacle = rock();
+        let mut previous = 0.0;
+        for mm in 1..=5 {
+            let p = Vector3::new(0.38, 0.0, -0.15 - mm as f64 * 1e-3);
+            let (depth, normal) = obstacle.penetration(&p).expect("inside");
+            let mut sum = ContactSum::default();
+            sum.add(depth, &normal, &Vector3::zeros(), &Vector3::zeros());
+            let (force, _) = sum.wrench(obstacle.stiffness());
+            assert!(
+                (force - Vector3::z() * 2e5 * mm as f64 * 1e-3).norm() < 1e-6,
+                "{force}"
+            );
+            assert!(force.z > previous);
+            previous = force.z;
+        }
+        assert!(obstacle.penetration(&Vector3::new(0.38, 0.0, -0.149)).is_none());
+    }
+
+    /// A flat contact of many elements at the same penetration has the tool's stiffness, not a
+    /// multiple of it.
+    #[test]
+    fn flat_contact_has_the_given_stiffness() {
+        let plane = Obstacle::bedrock(
+            &Bedrock {
+                from: Vector2::new(0.55, -0.18),
+                to: Vector2::new(0.25, -0.18),
+                stiffness: 2e5,
+            },
+            [0.15, -0.45],
+            [0.75, 0.45],
+        )
+        .expect("plane");
+        let mut sum = ContactSum::default();
+        for k in 0..24 {
+            let p = Vector3::new(0.40 + 0.005 * k as f64, 0.0, -0.182);
+            let (depth, normal) = plane.penetration(&p).expect("below the plane");
+            sum.add(depth, &normal, &Vector3::zeros(), &Vector3::zeros());
+        }
+        let (force, _) = sum.wrench(plane.stiffness());
+        assert!((force.z - 2e5 * 0.002).abs() < 1e-6, "{force}");
+    }
+
+    /// The slope of SPEC §4.4 is 8 cm below the surface at x = 0.55 m and 3 cm below at 0.25 m;
+    /// its normal tilts toward +x (up the slope is toward the robot).
+    #[test]
+    fn slope_geometry() {
+        let plane = Obstacle::bedrock(
+            &Bedrock {
+                from: Vector2::new(0.55, -0.18),
+                to: Vector2::new(0.25, -0.13),
+                stiffness: 2e5,
+            },
+            [0.15, -0.45],
+            [0.75, 0.45],
+        )
+        .expect("plane");
+        assert!(plane.penetration(&Vector3::new(0.25, 0.3, -0.131)).is_some());
+        assert!(plane.penetration(&Vector3::new(0.25, 0.3, -0.129)).is_none());
+        assert!(plane.penetration(&Vector3::new(0.55, 0.0, -0.179)).is_none());
+        assert!(
+            plane.penetration(&Vector3::new(0.80, 0.0, -0.5)).is_none(),
+            "outside the box"
+        );
+        let Obstacle::Bedrock { normal, .. } = plane else {
+            unreachable!()
+        };
+        assert!(normal.x > 0.0 && normal.z > 0.9);
+    }
+
+    /// Sliding along the rock adds friction against the sliding direction, μ times the normal.
+    #[test]
+    fn contact_friction_opposes_sliding() {
+        let mut sum = ContactSum::default();
+        sum.add(
+            0.001,
+            &Vector3::z(),
+            &Vector3::zeros(),
+            &Vector3::new(-0.03, 0.0, 0.0),
+        );
+        let (force, _) = sum.wrench(2e5);
+        assert!((force.x - ROCK_FRICTION * 200.0).abs() < 1e-9 && (force.z - 200.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,161 @@
+//! The scoop as the terrain sees it: its bottom, side and back plates cut into a few area
+//! elements (SPEC §6: "the scoop is a few plates"), plus sample points along the cutting edge.
+//! Built once in [`super::TerrainModel::new`]; every step transforms them to the world and asks
+//! the height map how deep each one is. Element counts are capped so one step stays within its
+//! ~1 µs budget: about 2.5 cm elements, the resistance being linear in depth over an element.
+
+use crate::routine::Tool;
+use nalgebra::Vector3;
+
+/// Element size the plates are cut into (m) [est: coarse enough for the time budget, fine enough
+/// that a 5 cm rock or the back's swing-down is felt by several elements].
+const ELEMENT_SIZE: f64 = 0.03;
+/// Upper bounds on the element grid per plate side, whatever the tool's size.
+const MAX_ALONG: usize = 8;
+const MAX_ACROSS: usize = 6;
+/// Most edge samples (a 10 cm edge at 1 mm cells needs 101).
+pub const MAX_EDGE_SAMPLES: usize = 160;
+
+/// Which plate an element belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plate {
+    Bottom,
+    Side,
+    Back,
+}
+
+/// One flat piece of a plate, in the scoop frame.
+#[derive(Debug, Clone, Copy)]
+pub struct Element {
+    /// Centre (m, scoop frame).
+    pub position: Vector3<f64>,
+    /// Unit normal of the face toward the bed (away from the scoop's inside).
+    pub outward: Vector3<f64>,
+    /// Area (m²).
+    pub area: f64,
+    pub plate: Plate,
+}
+
+/// The scoop's elements and its edge samples.
+#[derive(Debug, Clone)]
+pub struct Plates {
+    pub elements: Vec<Element>,
+    /// y of each edge sample along the cutting edge (x = 0, z = 0), spaced at most one
+    /// height-map cell (a cell crossed diagonally by a yawed edge may be cut a step late).
+    pub edge_samples: Vec<f64>,
+    /// Width each edge sample stands for (m).
+    pub edge_sample_width: f64,
+}
+
+fn divisions(extent: f64, max: usize) -> usize {
+    ((extent / ELEMENT_SIZE).round() as usize).clamp(1, max)
+}
+
+impl Plates {
+    /// Cuts the tool's plates (checked positive dimensions) into elements; `cell` is the height
+    /// map's cell size, which sets the edge-sample spacing.
+    pub fn new(tool: &Tool, cell: f64) -> Self {
+        let (length, width, height) = (tool.length, tool.width, tool.side_height);
+        let mut elements = Vec::new();
+        let mut grid = |plate: Plate,
+                        outward: Vector3<f64>,
+                        corner: Vector3<f64>,
+                        u: Vector3<f64>,
+                        v: Vector3<f64>,
+                        (nu, nv): (usize, usize)| {
+            let area = u.norm() * v.norm() / (nu * nv) as f64;
+            for i in 0..nu {
+                for j in 0..nv {
+                    let a = (i as f64 + 0.5) / nu as f64;
+                    let b = (j as f64 + 0.5) / nv as f64;
+                    elements.push(Element {
+                        position: corner + u * a + v * b,
+                        outward,
+                        area,
+                        plate,
+                    });
+                }
+            }
+        };
+        let along = divisions(length, MAX_ALONG);
+        let across = divisions(width, MAX_ACROSS);
+        let up = divisions(height, MAX_ACROSS).min(3);
+        grid(
+            Plate::Bottom,
+            -Vector3::z(),
+            Vector3::new(-length, -width / 2.0, 0.0),
+            Vector3::new(length, 0.0, 0.0),
+            Vector3::new(0.0, width, 0.0),
+            (along, across),
+        );
+        for side in [-1.0, 1.0] {
+            grid(
+                Plate::Side,
+                Vector3::y() * side,
+                Vector3::new(-length, side * width / 2.0, 0.0),
+                Vector3::new(length, 0.0, 0.0),
+                Vector3::new(0.0, 0.0, height),
+                (along, up),
+            );
+        }
+        grid(
+            Plate::Back,
+            -Vector3::x(),
+            Vector3::new(-length, -width / 2.0, 0.0),
+            Vector3::new(0.0, width, 0.0),
+            Vector3::new(0.0, 0.0, height),
+            (across, up),
+        );
+        let samples = ((width / cell - 1e-9).ceil() as usize + 1).clamp(2, MAX_EDGE_SAMPLES);
+        let edge_samples = (0..samples)
+            .map(|k| -width / 2.0 + width * k as f64 / (samples - 1) as f64)
+            .collect();
+        Self {
+            elements,
+            edge_samples,
+            edge_sample_width: width / samples as f64,
+        }
+    }
+
+    /// Total area of one plate (m²).
+    pub fn area(&self, plate: Plate) -> f64 {
+        self.elements
+            .iter()
+            .filter(|e| e.plate == plate)
+            .map(|e| e.area)
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::test_support::scoop;
+
+    /// The elements tile the plates: their areas add up to the plates' areas, and every element
+    /// lies on its plate with its normal pointing away from the inside.
+    #[test]
+    fn elements_tile_the_plates() {
+        let plates = Plates::new(&scoop(), 0.005);
+        assert!((plates.area(Plate::Bottom) - 0.15 * 0.10).abs() < 1e-12);
+        assert!((plates.area(Plate::Side) - 2.0 * 0.15 * 0.06).abs() < 1e-12);
+        assert!((plates.area(Plate::Back) - 0.10 * 0.06).abs() < 1e-12);
+        for e in &plates.elements {
+            // The inside of the scoop is the box x ∈ [−L, 0], |y| ≤ W/2, z ≥ 0: one step along
+            // the outward normal leaves it.
+            let out = e.position + e.outward * 0.01;
+            let inside = out.x >= -0.15 && out.x <= 0.0 && out.y.abs() <= 0.05 && out.z >= 0.0;
+            assert!(!inside, "{e:?}");
+        }
+        assert!(plates.elements.len() <= 48, "{} elements", plates.elements.len());
+    }
+
+    /// Edge samples span the edge at no more than a cell apart.
+    #[test]
+    fn edge_samples_cover_the_edge() {
+        let plates = Plates::new(&scoop(), 0.005);
+        let y = &plates.edge_samples;
+        assert_eq!((y[0], y[y.len() - 1]), (-0.05, 0.05));
+        assert!(y.windows(2).all(|w| w[1] - w[0] <= 0.005 + 1e-12));
+    }
+}

@@ -1,0 +1,365 @@
+//! Granular resistance: what the bed does to the plates. Two models, each where it is valid:
+//!
+//! - **Cutting face: the Fundamental Earthmoving Equation** (Reece 1964, McKyes 1985 N-factors;
+//!   the form of the reference §2.1, [src Wagner 2505.19330]). Per edge sample of width w at
+//!   cutting depth d (the bed just ahead of the edge minus the edge height):
+//!   `F = w (γ d² N_γ + c d N_c + q d N_q)`, γ = ρ g, c = cohesion, q = surcharge of the heap
+//!   ahead; β (the failure plane) minimises N_γ (passive failure). F acts at δ to the blade
+//!   normal: on the tool `F (−cos δ ẑ_s − sin δ x̂_s)` (the chip pushes the blade back and down
+//!   and drags it along its face). The wedge is a horizontal-cutting model: it acts on the
+//!   edge's horizontal advance along the scoop's axis, scaled by that advance's share of the
+//!   edge's speed (a closing rotation mostly lifts the edge; lifting the overburden is left to
+//!   the RFT elements). The rake angle α is the bottom plate's angle to horizontal, clamped to
+//!   [20°, 90°]: below 20° the planar wedge grows without bound (N_γ ∝ cot α) and would no
+//!   longer fit in front of a 15 cm scoop [est]. Adhesion c_a and the inertial term
+//!   are left out (c_a ≈ 0 for dry media; ρv²wd is < 1 % at 4 cm/s).
+//! - **Every other submerged face: resistive force theory** (Li, Zhang, Goldman, Science 2013;
+//!   generic coefficients of the reference §2.3 [src `qishuny/3D-RFT-wheel`]). An element of area
+//!   A at depth |z| below the local bed, moving with velocity v into the bed (outer face leading),
+//!   feels `ζ |z| A_p (−α_x ê + α_z ẑ)`: ê is the horizontal direction of motion, γ the angle of
+//!   v below horizontal, β the plate's angle in the (ê, ẑ) plane (positive when it rises toward
+//!   the motion), A_p the area projected into that plane (the 3-D extension by projection [est]).
+//!   This is the bearing under the back when it swings down, the sides pushed sideways by
+//!   swivel, and any plunge of a plate into uncut bed.
+//!
+//! The split avoids counting the cut twice: the edge lowers the height map where it passes, so
+//! the bottom plate behind it lies in its own trench and the FEE carries the cutting force.
+//! Sliding faces also feel wall friction `tan δ · K₀ γ |z|` (Jaky K₀ = 1 − sin φ, at-rest earth
+//! pressure [recall]) — the side-wall term that Balovnev's side-plate row stands for [src
+//! `nasa/ow_simulator`]. Every resistive force is regularised below 1 mm/s (the smooth contact of
+//! Dyad's `SoilContact`, `tanh(v/v_t)` [src help.juliahub.com], here a linear ramp) and projected
+//! so it never does positive work: granular resistance only dissipates.
+
+use crate::terrain::spec::Material;
+use nalgebra::Vector3;
+
+pub const GRAVITY: f64 = 9.81;
+/// Below this speed (m/s) resistance ramps linearly to zero (a kinematic tool at rest feels none).
+pub const REGULARISATION_SPEED: f64 = 1e-3;
+
+/// Generic RFT coefficients (dimensionless shares of ζ), Li et al. 2013 via the reference §2.3.
+mod generic {
+    pub const A00: f64 = 0.206;
+    pub const A10: f64 = 0.169;
+    pub const B11: f64 = 0.212;
+    pub const B01: f64 = 0.358;
+    pub const BM11: f64 = 0.055;
+    pub const C11: f64 = -0.124;
+    pub const C01: f64 = 0.253;
+    pub const CM11: f64 = 0.007;
+    pub const D10: f64 = 0.088;
+}
+
+/// RFT stress shares (α_x, α_z) for plate angle β and intrusion angle γ, given as sines and
+/// cosines so the inner loop needs no trigonometry. α_x resists the horizontal motion, α_z acts
+/// upward; multiply by ζ|z|.
+#[inline]
+pub fn rft_shares(sin_beta: f64, cos_beta: f64, sin_gamma: f64, cos_gamma: f64) -> (f64, f64) {
+    use generic::*;
+    let sin_2b = 2.0 * sin_beta * cos_beta;
+    let cos_2b = cos_beta * cos_beta - sin_beta * sin_beta;
+    let sin_2b_plus_g = sin_2b * cos_gamma + cos_2b * sin_gamma;
+    let sin_minus_2b_plus_g = -sin_2b * cos_gamma + cos_2b * sin_gamma;
+    let cos_2b_plus_g = cos_2b * cos_gamma - sin_2b * sin_gamma;
+    let cos_minus_2b_plus_g = cos_2b * cos_gamma + sin_2b * sin_gamma;
+    let alpha_z = A00 + A10 * cos_2b + B11 * sin_2b_plus_g + B01 * sin_gamma + BM11 * sin_minus_2b_plus_g;
+    let alpha_x = C11 * cos_2b_plus_g + C01 * cos_gamma + CM11 * cos_minus_2b_plus_g + D10 * sin_2b;
+    (alpha_x, alpha_z)
+}
+
+/// Removes any component of `force` that would do positive work along `velocity`.
+#[inline]
+pub fn dissipative(force: Vector3<f64>, velocity: &Vector3<f64>) -> Vector3<f64> {
+    let power = force.dot(velocity);
+    let speed2 = velocity.norm_squared();
+    if power > 0.0 && speed2 > 0.0 {
+        force - velocity * (power / speed2)
+    } else {
+        force
+    }
+}
+
+/// Per-material constants of the element model.
+#[derive(Debug, Clone, Copy)]
+pub struct BedResistance {
+    /// ζ (N/m³).
+    pub zeta: f64,
+    /// tan δ · K₀ · γ (N/m³): wall-friction stress per metre of depth.
+    pub wall_friction_gradient: f64,
+}
+
+impl BedResistance {
+    pub fn new(material: &Material) -> Self {
+        let unit_weight = material.density * GRAVITY;
+        let at_rest = 1.0 - material.friction.sin();
+        Self {
+            zeta: material.penetration,
+            wall_friction_gradient: material.wall_friction.tan() * at_rest * unit_weight,
+        }
+    }
+
+    /// Force (world, N) on one element of `area` (m²) with outward unit normal `outward`, at
+    /// `depth` (m, > 0 below the bed) and moving with `velocity` (m/s).
+    #[inline]
+    pub fn element_force(
+        &self,
+        outward: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        depth: f64,
+        area: f64,
+    ) -> Vector3<f64> {
+        let speed = velocity.norm();
+        if !(depth > 0.0) || !(speed > 1e-9) {
+            return Vector3::zeros();
+        }
+        let ramp = (speed / REGULARISATION_SPEED).min(1.0);
+        let mut force = Vector3::zeros();
+        if velocity.dot(outward) > 0.0 {
+            // The (ê, ẑ) plane of motion.
+            let horizontal = (velocity.x * velocity.x + velocity.y * velocity.y).sqrt();
+            let (ex, ey) = if horizontal > 1e-3 * speed {
+                (velocity.x / horizontal, velocity.y / horizontal)
+            } else {
+                let nh = (outward.x * outward.x + outward.y * outward.y).sqrt();
+                if nh > 1e-9 {
+                    (outward.x / nh, outward.y / nh)
+                } else {
+                    (1.0, 0.0)
+                }
+            };
+            let cos_gamma = (velocity.x * ex + velocity.y * ey) / speed;
+            let sin_gamma = -velocity.z / speed;
+            let normal_e = outward.x * ex + outward.y * ey;
+            let normal_z = outward.z;
+            let in_plane = (normal_e * normal_e + normal_z * normal_z).sqrt();
+            if in_plane > 1e-9 {
+                // The plate's downward-facing normal is (sin β, −cos β) in (ê, ẑ).
+                let sign = if normal_z > 0.0 { -1.0 } else { 1.0 };
+                let sin_beta = sign * normal_e / in_plane;
+                let cos_beta = -sign * normal_z / in_plane;
+                let (alpha_x, alpha_z) = rft_shares(sin_beta, cos_beta, sin_gamma, cos_gamma);
+                let stress = self.zeta * depth * area * in_plane;
+                force += Vector3::new(-alpha_x * ex, -alpha_x * ey, alpha_z) * stress;
+            }
+        }
+        let tangential = velocity - outward * velocity.dot(outward);
+        let slip = tangential.norm();
+        if slip > 1e-9 {
+            let friction = self.wall_friction_gradient * depth * area;
+            force -= tangential * (friction * (slip / REGULARISATION_SPEED).min(1.0) / slip);
+        }
+        dissipative(force * ramp, velocity)
+    }
+}
+
+/// McKyes N-factors at one rake angle, with the failure-plane angle that minimises N_γ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EarthmovingFactors {
+    pub n_gamma: f64,
+    pub n_cohesion: f64,
+    pub n_surcharge: f64,
+    /// β* (rad).
+    pub failure_angle: f64,
+}
+
+impl EarthmovingFactors {
+    /// N-factors for rake `alpha`, internal friction `phi`, wall friction `delta` (rad), β*
+    /// found on a 0.1° grid over (0, 90°). `None` when no failure plane gives a positive wedge.
+    pub fn solve(alpha: f64, phi: f64, delta: f64) -> Option<Self> {
+        let cot = |x: f64| x.cos() / x.sin();
+        let mut best: Option<Self> = None;
+        for step in 1..900 {
+            let beta = (step as f64 * 0.1).to_radians();
+            let d = (alpha + delta).cos() + (alpha + delta).sin() * cot(beta + phi);
+            if !(d > 1e-9) {
+                continue;
+            }
+            let n_gamma = (cot(alpha) + cot(beta)) / (2.0 * d);
+            if n_gamma > 0.0 && best.is_none_or(|b| n_gamma < b.n_gamma) {
+                best = Some(Self {
+                    n_gamma,
+                    n_cohesion: (1.0 + cot(beta) * cot(beta + phi)) / d,
+                    n_surcharge: 2.0 * n_gamma,
+                    failure_angle: beta,
+                });
+            }
+        }
+        best
+    }
+}
+
+/// Smallest and largest rake angle the cutting model is evaluated at (rad): the wedge analysis
+/// is for forward-raked blades.
+pub const MIN_RAKE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+pub const MAX_RAKE: f64 = std::f64::consts::FRAC_PI_2;
+const TABLE_STEP_DEG: f64 = 1.0;
+const TABLE_LEN: usize = 71; // 20° ..= 90°
+
+/// N-factors tabulated over the rake angle once per material (the β* search is too slow for the
+/// loop), linearly interpolated.
+#[derive(Debug, Clone)]
+pub struct EarthmovingTable {
+    factors: [EarthmovingFactors; TABLE_LEN],
+}
+
+impl EarthmovingTable {
+    pub fn new(material: &Material) -> Self {
+        let fallback = EarthmovingFactors {
+            n_gamma: 0.0,
+            n_cohesion: 0.0,
+            n_surcharge: 0.0,
+            failure_angle: 0.0,
+        };
+        let mut factors = [fallback; TABLE_LEN];
+        for (k, slot) in factors.iter_mut().enumerate() {
+            let alpha = MIN_RAKE + (k as f64 * TABLE_STEP_DEG).to_radians();
+            *slot = EarthmovingFactors::solve(alpha, material.friction, material.wall_friction)
+                .unwrap_or(fallback);
+        }
+        Self { factors }
+    }
+
+    /// Factors at rake `alpha` (rad), clamped to [`MIN_RAKE`], [`MAX_RAKE`].
+    pub fn at(&self, alpha: f64) -> EarthmovingFactors {
+        let position = ((alpha.clamp(MIN_RAKE, MAX_RAKE) - MIN_RAKE).to_degrees() / TABLE_STEP_DEG)
+            .clamp(0.0, (TABLE_LEN - 1) as f64);
+        let k = (position as usize).min(TABLE_LEN - 2);
+        let t = position - k as f64;
+        let (a, b) = (self.factors[k], self.factors[k + 1]);
+        let mix = |x: f64, y: f64| x + (y - x) * t;
+        EarthmovingFactors {
+            n_gamma: mix(a.n_gamma, b.n_gamma),
+            n_cohesion: mix(a.n_cohesion, b.n_cohesion),
+            n_surcharge: mix(a.n_surcharge, b.n_surcharge),
+            failure_angle: mix(a.failure_angle, b.failure_angle),
+        }
+    }
+}
+
+/// FEE cutting force magnitude (N) for width `width`, depth `depth` (m), unit weight γ (N/m³),
+/// cohesion (Pa) and surcharge (Pa).
+#[inline]
+pub fn cutting_force(
+    factors: &EarthmovingFactors,
+    width: f64,
+    depth: f64,
+    unit_weight: f64,
+    cohesion: f64,
+    surcharge: f64,
+) -> f64 {
+    if !(depth > 0.0) {
+        return 0.0;
+    }
+    width
+        * (unit_weight * depth * depth * factors.n_gamma
+            + (cohesion * factors.n_cohesion + surcharge * factors.n_surcharge) * depth)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::test_support::sand;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// The reference's worked check: w 0.10 m, d 0.05 m, α 45°, loose sand ρ 1500 kg/m³,
+    /// φ 32°, δ 20° → β* ≈ 33°, N_γ ≈ 1.50, F ≈ 5.5 N (F_h 5.0, F_v 2.3).
+    #[test]
+    fn fee_reproduces_the_worked_check() {
+        let (phi, delta) = (32f64.to_radians(), 20f64.to_radians());
+        let f = EarthmovingFactors::solve(45f64.to_radians(), phi, delta).expect("wedge");
+        assert!((f.failure_angle.to_degrees() - 33.0).abs() < 1.0, "{f:?}");
+        assert!((f.n_gamma - 1.50).abs() < 0.02, "{f:?}");
+        let force = cutting_force(&f, 0.10, 0.05, 1500.0 * GRAVITY, 0.0, 0.0);
+        assert!((force - 5.5).abs() < 0.1, "{force}");
+        let horizontal = force * (45f64 + 20.0).to_radians().sin();
+        let vertical = force * (45f64 + 20.0).to_radians().cos();
+        assert!((horizontal - 5.0).abs() < 0.1 && (vertical - 2.3).abs() < 0.1);
+        // Crushed slate (φ 42°, δ 28°) → N_γ ≈ 2.25, F ≈ 8.3 N.
+        let slate = EarthmovingFactors::solve(45f64.to_radians(), 42f64.to_radians(), 28f64.to_radians())
+            .expect("wedge");
+        let f_slate = cutting_force(&slate, 0.10, 0.05, 1500.0 * GRAVITY, 0.0, 0.0);
+        assert!((f_slate - 8.3).abs() < 0.2, "{f_slate}");
+    }
+
+    /// The table interpolates the direct solution.
+    #[test]
+    fn table_matches_direct_solution() {
+        let material = sand();
+        let table = EarthmovingTable::new(&material);
+        let alpha = 37.5f64.to_radians();
+        let direct =
+            EarthmovingFactors::solve(alpha, material.friction, material.wall_friction).expect("wedge");
+        assert!((table.at(alpha).n_gamma - direct.n_gamma).abs() < 0.01 * direct.n_gamma);
+        assert_eq!(table.at(-1.0), table.at(MIN_RAKE), "rake is clamped");
+    }
+
+    /// Cohesion and surcharge add the c·d·N_c and q·d·N_q terms; deeper cuts take more force.
+    #[test]
+    fn cohesion_surcharge_and_depth_raise_the_cutting_force() {
+        let f = EarthmovingFactors::solve(30f64.to_radians(), 0.6, 0.4).expect("wedge");
+        let base = cutting_force(&f, 0.1, 0.05, 15000.0, 0.0, 0.0);
+        let sticky = cutting_force(&f, 0.1, 0.05, 15000.0, 1000.0, 0.0);
+        let loaded = cutting_force(&f, 0.1, 0.05, 15000.0, 0.0, 500.0);
+        assert!((sticky - base - 0.1 * 1000.0 * 0.05 * f.n_cohesion).abs() < 1e-9);
+        assert!((loaded - base - 0.1 * 500.0 * 0.05 * f.n_surcharge).abs() < 1e-9);
+        assert!(cutting_force(&f, 0.1, 0.07, 15000.0, 0.0, 0.0) > base);
+        assert_eq!(cutting_force(&f, 0.1, 0.0, 15000.0, 0.0, 0.0), 0.0);
+    }
+
+    /// The generic set gives α_z(β = 0, γ = π/2) = 1: ζ is the pressure gradient under a
+    /// horizontal plate pushed straight down, and such a plate feels no sideways force.
+    #[test]
+    fn rft_generic_vertical_intrusion_is_unit() {
+        let (ax, az) = rft_shares(0.0, 1.0, FRAC_PI_2.sin(), FRAC_PI_2.cos());
+        assert!((az - 1.0).abs() < 1e-12 && ax.abs() < 1e-12);
+        let bed = BedResistance::new(&sand());
+        let force = bed.element_force(&-Vector3::z(), &Vector3::new(0.0, 0.0, -0.01), 0.05, 1e-3);
+        assert!((force.z - bed.zeta * 0.05 * 1e-3).abs() < 1e-9, "{force}");
+        assert!(force.x.abs() < 1e-12 && force.y.abs() < 1e-12);
+    }
+
+    /// No bed, no force: an element above the surface (depth ≤ 0) or at rest feels nothing.
+    #[test]
+    fn no_force_above_the_surface_or_at_rest() {
+        let bed = BedResistance::new(&sand());
+        let v = Vector3::new(0.02, 0.0, -0.01);
+        assert_eq!(
+            bed.element_force(&-Vector3::z(), &v, -0.01, 1e-3),
+            Vector3::zeros()
+        );
+        assert_eq!(bed.element_force(&-Vector3::z(), &v, 0.0, 1e-3), Vector3::zeros());
+        assert_eq!(
+            bed.element_force(&-Vector3::z(), &Vector3::zeros(), 0.05, 1e-3),
+            Vector3::zeros()
+        );
+    }
+
+    /// Resistance opposes motion (power f·v ≤ 0) for every orientation and direction, and grows
+    /// linearly with depth.
+    #[test]
+    fn rft_element_force_dissipates_and_grows_with_depth() {
+        let bed = BedResistance::new(&sand());
+        let mut rng = fastrand::Rng::with_seed(3);
+        let unit = |rng: &mut fastrand::Rng| {
+            Vector3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5).normalize()
+        };
+        for _ in 0..2000 {
+            let n = unit(&mut rng);
+            let v = unit(&mut rng) * 0.03;
+            let shallow = bed.element_force(&n, &v, 0.02, 1e-3);
+            let deep = bed.element_force(&n, &v, 0.04, 1e-3);
+            assert!(shallow.dot(&v) <= 1e-15, "{n} {v} {shallow}");
+            assert!((deep - shallow * 2.0).norm() < 1e-9);
+        }
+    }
+
+    /// A vertical plate dragged sideways through sand (β = 90°, γ = 0) meets the RFT's
+    /// α_x = 0.37 ζ|z| against the motion.
+    #[test]
+    fn vertical_plate_dragged_horizontally() {
+        let bed = BedResistance::new(&sand());
+        let force = bed.element_force(&Vector3::x(), &Vector3::new(0.02, 0.0, 0.0), 0.05, 1e-3);
+        let expected = 0.37 * bed.zeta * 0.05 * 1e-3;
+        assert!((force.x + expected).abs() < 1e-6 * expected.max(1.0), "{force}");
+    }
+}

@@ -1,0 +1,368 @@
+//! `shovel sim` as users and CI run it (SPEC §5, §5.1): the JSON lines and the table, seeds and
+//! trials, `--terrain` / `--controller`, recordings read back with the mcap crate and the
+//! official Python reader, determinism message for message, and a complete recording after
+//! Ctrl-C.
+
+mod support;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+fn shovel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(args)
+        .current_dir(support::repo())
+        .output()
+        .expect("run shovel")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shovel-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(name);
+    let _ = std::fs::remove_file(&path);
+    path
+}
+
+fn json_lines(output: &Output) -> Vec<serde_json::Value> {
+    text(&output.stdout)
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}")))
+        .collect()
+}
+
+const ABLATION: &str = "scripts/paper/ablation.dig";
+
+#[test]
+fn json_gives_one_line_per_trial_with_the_contract_fields_and_seed_s_plus_k() {
+    let out = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        "raic_pds",
+        "--terrain",
+        "soil",
+        "--trials",
+        "3",
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let lines = json_lines(&out);
+    assert_eq!(lines.len(), 3);
+    for (k, line) in lines.iter().enumerate() {
+        assert_eq!(line["routine"], "raic_pds");
+        assert_eq!(line["terrain"], "soil");
+        assert_eq!(line["controller"], "raic_paper");
+        assert_eq!(line["seed"], 5 + k as u64);
+        assert!(line["pstop"].is_boolean());
+        let completion = line["completion"].as_f64().expect("completion");
+        assert!((0.0..=100.0).contains(&completion));
+        if line["pstop"] == false {
+            assert_eq!(completion, 100.0, "a run without a P-stop completes");
+        }
+        let volume = line["volume_cm3"].as_f64().expect("volume");
+        assert!(
+            (0.0..=900.0 * 1.0001).contains(&volume),
+            "held {volume} cm³ in a 900 cm³ scoop"
+        );
+        assert!(line["peak_force_n"].as_f64().expect("force") >= 0.0);
+        assert!(line["peak_torque_nm"].as_f64().expect("torque") >= 0.0);
+        assert!(line["duration_s"].as_f64().expect("duration") > 10.0);
+    }
+}
+
+#[test]
+fn a_seed_repeats_exactly_and_different_seeds_give_different_trials() {
+    let args = [
+        "sim",
+        ABLATION,
+        "--routine",
+        "raic_primitives",
+        "--terrain",
+        "gravel",
+        "--trials",
+        "3",
+        "--json",
+    ];
+    let first = shovel(&args);
+    let again = shovel(&args);
+    assert_eq!(first.status.code(), Some(0), "{}", text(&first.stderr));
+    assert_eq!(first.stdout, again.stdout, "same seeds, same metrics");
+    let lines = json_lines(&first);
+    let forces: Vec<f64> = lines
+        .iter()
+        .map(|l| l["peak_force_n"].as_f64().unwrap_or(0.0))
+        .collect();
+    let volumes: Vec<f64> = lines
+        .iter()
+        .map(|l| l["volume_cm3"].as_f64().unwrap_or(0.0))
+        .collect();
+    assert!(
+        forces.windows(2).any(|w| w[0] != w[1]) || volumes.windows(2).any(|w| w[0] != w[1]),
+        "three seeds gave identical trials: {forces:?} {volumes:?}"
+    );
+}
+
+#[test]
+fn the_table_reports_mean_and_sd_over_trials() {
+    let out = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        "impedance_pds",
+        "--terrain",
+        "pebbles",
+        "--trials",
+        "2",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    for row in [
+        "P-stop rate",
+        "completion",
+        "volume",
+        "peak force",
+        "peak torque",
+        "duration",
+    ] {
+        assert!(table.contains(row), "no `{row}` row:\n{table}");
+    }
+    assert!(table.contains('±'), "{table}");
+    assert!(table.contains("2 trials from seed 0"), "{table}");
+}
+
+#[test]
+fn controller_and_terrain_name_stdlib_items_or_overrides() {
+    let out = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        "raic_pds",
+        "--controller",
+        "impedance_paper",
+        "--terrain",
+        "gravel { density: 1900 kg/m^3 }",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let line = &json_lines(&out)[0];
+    assert_eq!(line["controller"], "impedance_paper");
+    assert_eq!(line["terrain"], "gravel");
+
+    let out = shovel(&["sim", ABLATION, "--routine", "raic_pds", "--terrain", "gravle"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("--terrain"), "{err}");
+    assert!(err.contains("gravel"), "a suggestion: {err}");
+
+    let out = shovel(&["sim", ABLATION, "--routine", "raic_pds", "--controller", "gravel"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("not a controller"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn a_routine_preflight_refuses_is_not_simulated_and_writes_no_recording() {
+    let path = temp("refused.mcap");
+    let out = shovel(&[
+        "sim",
+        "tests/fixtures/plan/unreachable.dig",
+        "--record",
+        path.to_str().unwrap_or_default(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("preflight refuses"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!path.exists(), "a refused routine left a recording");
+}
+
+/// Per-channel message counts and the log times of `/tool`, read with the mcap crate.
+fn read_back(path: &Path) -> (BTreeMap<String, usize>, Vec<u64>, mcap::Summary) {
+    let bytes = std::fs::read(path).expect("read recording");
+    let mut counts = BTreeMap::new();
+    let mut tool_times = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let message = message.expect("a readable message");
+        assert_eq!(message.log_time, message.publish_time);
+        *counts.entry(message.channel.topic.clone()).or_insert(0) += 1;
+        if message.channel.topic == "/tool" {
+            tool_times.push(message.log_time);
+        }
+    }
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary")
+        .expect("the file has a summary");
+    (counts, tool_times, summary)
+}
+
+#[test]
+fn a_recording_has_every_channel_once_per_tick_and_reads_back() {
+    let path = temp("rock.mcap");
+    let out = shovel(&[
+        "sim",
+        "scripts/paper/obstacles.dig",
+        "--routine",
+        "rock_run",
+        "--terrain",
+        "rock_in_soil",
+        "--record",
+        path.to_str().unwrap_or_default(),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let metrics = &json_lines(&out)[0];
+    let (counts, tool_times, summary) = read_back(&path);
+    let ticks = counts["/tool"];
+    for channel in [
+        "/plan",
+        "/attractor",
+        "/tool",
+        "/tf",
+        "/wrench",
+        "/gains",
+        "/joints",
+        "/phase",
+    ] {
+        assert_eq!(counts.get(channel), Some(&ticks), "{channel}: {counts:?}");
+    }
+    assert_eq!(
+        counts.get("/terrain"),
+        Some(&2),
+        "the height map at the start and the end"
+    );
+    assert!(
+        counts.get("/events").copied().unwrap_or(0) >= 2,
+        "the end and the metrics"
+    );
+    for (k, t) in tool_times.iter().enumerate() {
+        assert_eq!(*t, k as u64 * 2_000_000, "message {k} is stamped with its tick");
+    }
+    // The run's simulated duration is the ticks it executed (a P-stop records its halted tick).
+    let duration = metrics["duration_s"].as_f64().unwrap_or(0.0);
+    let executed = if metrics["pstop"] == true {
+        ticks - 1
+    } else {
+        ticks
+    };
+    assert!(
+        (duration - executed as f64 * 0.002).abs() < 1e-9,
+        "{duration} s vs {executed} ticks"
+    );
+    assert!(!summary.chunk_indexes.is_empty(), "chunked and indexed");
+    assert!(summary.metadata_indexes.iter().any(|m| m.name == "shovel"));
+    python_reads(&path, ticks);
+}
+
+/// The official Python reader (installed by `.ci/run`) reads the same file.
+fn python_reads(path: &Path, ticks: usize) {
+    let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
+        assert!(
+            std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
+            "SHOVEL_REQUIRE_PEERS is set but SHOVEL_PYTHON is not"
+        );
+        eprintln!("skipped the Python mcap reader: set SHOVEL_PYTHON to a python with `mcap` (.ci/run does)");
+        return;
+    };
+    let out = Command::new(python)
+        .arg(support::repo().join("tests/peer/read_recording.py"))
+        .arg(path)
+        .output()
+        .expect("run python");
+    assert!(out.status.success(), "python reader: {}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the reader prints JSON");
+    let tool = &report["channels"]["/tool"];
+    assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
+    assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
+}
+
+#[test]
+fn the_same_simulation_twice_gives_identical_recordings() {
+    let (a, b) = (temp("same-a.mcap"), temp("same-b.mcap"));
+    for path in [&a, &b] {
+        let out = shovel(&[
+            "sim",
+            ABLATION,
+            "--routine",
+            "raic_primitives",
+            "--terrain",
+            "slate",
+            "--seed",
+            "3",
+            "--record",
+            path.to_str().unwrap_or_default(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    }
+    let (bytes_a, bytes_b) = (std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    let messages = |bytes: &[u8]| -> Vec<(String, u64, Vec<u8>)> {
+        mcap::MessageStream::new(bytes)
+            .expect("mcap")
+            .map(|m| m.expect("message"))
+            .map(|m| (m.channel.topic.clone(), m.log_time, m.data.into_owned()))
+            .collect()
+    };
+    let (ma, mb) = (messages(&bytes_a), messages(&bytes_b));
+    assert_eq!(ma.len(), mb.len());
+    for (k, (x, y)) in ma.iter().zip(&mb).enumerate() {
+        assert_eq!(x, y, "message {k} differs");
+    }
+    assert_eq!(bytes_a, bytes_b, "and so do the files, byte for byte");
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
+    let path = temp("interrupted.mcap");
+    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args([
+            "sim",
+            ABLATION,
+            "--routine",
+            "raic_pds",
+            "--terrain",
+            "gravel",
+            "--realtime",
+            "--record",
+        ])
+        .arg(&path)
+        .current_dir(support::repo())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shovel");
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    let (counts, _, summary) = read_back(&path);
+    let ticks = counts["/tool"];
+    assert!((100..5000).contains(&ticks), "{ticks} ticks before the interrupt");
+    assert!(summary.stats.is_some(), "the summary section was written");
+    let bytes = std::fs::read(&path).expect("read");
+    let last_event = mcap::MessageStream::new(&bytes)
+        .expect("mcap")
+        .filter_map(Result::ok)
+        .filter(|m| m.channel.topic == "/events")
+        .map(|m| text(&m.data))
+        .find(|e| e.contains("interrupted"));
+    assert!(last_event.is_some(), "an `interrupted` event");
+    python_reads(&path, ticks);
+}

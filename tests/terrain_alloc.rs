@@ -1,0 +1,123 @@
+//! `TerrainModel::step` runs inside the 500 Hz loop, which must not allocate (SPEC §3.3). A
+//! counting global allocator (one per test binary, hence this file) checks it over a paper-sized
+//! scoop with every mechanism active: chains, fibres, a rock, spills and deposits.
+
+use nalgebra::{Isometry3, Vector2, Vector3};
+use shovel::geometry::{Pose, pose};
+use shovel::routine::{Cell, Tool};
+use shovel::terrain::TerrainModel;
+use shovel::terrain::spec::{Bedrock, Fibres, Jamming, Material, Rock, Terrain};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn step_does_not_allocate() {
+    let cell = Cell {
+        name: "lab".into(),
+        box_min: Vector3::new(0.15, -0.45, -0.30),
+        box_max: Vector3::new(0.75, 0.45, -0.10),
+        force_limit: 60.0,
+        torque_limit: 10.0,
+        max_speed: 0.25,
+        max_rate: PI,
+        linear_accel: 0.25,
+        angular_accel: 1.0,
+        joint_limit: 2.0 * PI,
+        joint_speed: PI,
+    };
+    let tool = Tool {
+        name: "scoop".into(),
+        width: 0.10,
+        length: 0.15,
+        side_height: 0.06,
+        capacity: 900e-6,
+        pivot: Vector3::new(-0.10, 0.0, 0.0),
+        flange: Isometry3::identity(),
+    };
+    let terrain = Terrain {
+        name: "everything".into(),
+        material: Material {
+            density: 1600.0,
+            friction: 0.63,
+            wall_friction: 0.44,
+            cohesion: 200.0,
+            grain: 0.03,
+            repose: 0.66,
+            penetration: 2.6e5,
+            jamming: Some(Jamming {
+                stiffness: 1500.0,
+                strength: 1.5,
+                scatter: 0.4,
+                drop: 0.6,
+                reversal: 0.07,
+            }),
+            fibres: Some(Fibres {
+                strength: 800.0,
+                pullback: 0.3,
+                reach: 0.08,
+            }),
+        },
+        resolution: 0.005,
+        rock: Some(Rock {
+            center: Vector3::new(0.38, 0.0, -0.20),
+            radius: 0.05,
+            stiffness: 2e5,
+        }),
+        bedrock: Some(Bedrock {
+            from: Vector2::new(0.55, -0.18),
+            to: Vector2::new(0.25, -0.13),
+            stiffness: 2e5,
+        }),
+    };
+    let mut model = TerrainModel::new(&terrain, &cell, &tool, 3).expect("valid terrain");
+    // Penetrate, drag with swivel and twist, lift and roll over (spilling): built before counting.
+    let mut poses: Vec<Pose> = Vec::new();
+    for k in 0..6000 {
+        let t = k as f64 * 0.002;
+        let depth = (t * 0.02).min(0.06);
+        let x = 0.66 - (t * 0.03).min(0.30);
+        let yaw = PI + 0.4 * (PI * t).sin();
+        let roll = 0.3 * (2.0 * PI * t).sin();
+        poses.push(pose(Vector3::new(x, 0.0, -0.10 - depth), yaw, PI / 6.0, roll));
+    }
+    let last = *poses.last().expect("poses");
+    for k in 1..=1500 {
+        let s = k as f64 / 1500.0;
+        let mut p = pose(last.translation.vector, PI, PI / 6.0 * (1.0 - 3.0 * s), 1.8 * s);
+        p.translation.vector.z += 0.15 * s;
+        poses.push(p);
+    }
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut checksum = 0.0;
+    for w in poses.windows(2) {
+        checksum += model.step(&w[0], &w[1], 0.002).norm();
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(checksum.is_finite() && checksum > 0.0);
+    assert_eq!(after - before, 0, "step allocated {} times", after - before);
+}
