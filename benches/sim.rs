@@ -115,3 +115,39 @@ fn scoop(bencher: divan::Bencher, terrain_name: &str) {
         simulate_trial(&routine, &trajectory, &terrain, 0, Pace::Fast, None, &interrupt).expect("trial")
     });
 }
+
+/// The recorder end to end: 10,000 ticks (20 s of a run) written, serialised and finished to an
+/// MCAP file. It bounds how fast a recorded trial can run (the loop waits for the writer).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn record_ticks_10000(bencher: divan::Bencher) {
+    use shovel::record::{Recorder, RunInfo, TickRecord};
+    let (_, trajectory) = ablation("raic_primitives");
+    let path = std::env::temp_dir().join(format!("shovel-bench-{}.mcap", std::process::id()));
+    let info = RunInfo {
+        routine: "raic_primitives".into(),
+        source: String::new(),
+        controller: "raic_paper".into(),
+        terrain: "gravel".into(),
+        seed: 0,
+    };
+    bencher.bench_local(|| {
+        let mut recorder = Recorder::create(&path, &info).expect("create");
+        for tick in 0..10_000u64 {
+            let sample = &trajectory.samples[tick as usize % trajectory.samples.len()];
+            recorder.tick(&TickRecord {
+                tick,
+                plan: sample.pose,
+                attractor: sample.pose,
+                tool: sample.pose,
+                wrench: Vector6::new(-20.0, 1.0, -8.0, 0.1, 1.2, 0.0),
+                feedforward: [1.0; 6],
+                feedback: [0.8; 6],
+                joints: trajectory.joints[0],
+                joint_velocity: [0.01; 6],
+                phase: Some(sample.phase),
+            });
+        }
+        recorder.finish().expect("finish")
+    });
+    let _ = std::fs::remove_file(&path);
+}

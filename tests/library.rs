@@ -26,6 +26,48 @@ fn every_script_in_the_library_checks_and_passes_preflight() {
     assert!(routines >= 12 + 2 + 3, "only {routines} routines checked");
 }
 
+/// CI's dry run: every library routine runs in the simulator on the default terrain (pebbles)
+/// and on the softest (soil) to its end or to a P-stop — never to a joint limit, an IK branch
+/// switch or a controller guard trip, which would be a script the robot must not run.
+#[test]
+fn every_library_routine_runs_in_the_simulator_without_an_arm_or_guard_failure() {
+    use shovel::run::Ending;
+    use shovel::run::simulate::{Pace, simulate_trial};
+    let mut ws = shovel::check::scope::Workspace::new();
+    let terrains: Vec<_> = ["pebbles", "soil"]
+        .iter()
+        .map(|name| {
+            let node = ws.std_item("terrains", name).expect("stdlib terrain");
+            shovel::check::terrain::read_terrain(&node, &mut Vec::new()).expect("reads")
+        })
+        .collect();
+    let files = collect_scripts(&[support::repo().join("scripts")]).expect("scripts/");
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let mut runs = 0;
+    for file in &files {
+        let (_, routines, _) = support::check(file);
+        for routine in &routines {
+            let (trajectory, _) =
+                shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
+                    .expect("the library passes preflight");
+            for terrain in &terrains {
+                let trial = simulate_trial(routine, &trajectory, terrain, 0, Pace::Fast, None, &interrupt)
+                    .expect("the terrain builds");
+                assert!(
+                    !matches!(trial.outcome.ending, Ending::Failed { .. } | Ending::Guard { .. }),
+                    "{} `{}` on {}: {:?}",
+                    file.display(),
+                    routine.name,
+                    terrain.name,
+                    trial.outcome.ending
+                );
+                runs += 1;
+            }
+        }
+    }
+    assert!(runs >= 2 * 17, "only {runs} runs");
+}
+
 #[test]
 fn every_stdlib_file_is_embedded_and_checks() {
     let mut ws = shovel::check::scope::Workspace::new();

@@ -14,45 +14,13 @@ use std::path::{Path, PathBuf};
 
 const TICKS: u64 = 1000;
 
-/// Counts heap allocations made by the current thread, to check that `Recorder::tick` makes none
-/// (SPEC §3.3: no heap allocation on the tick path).
-struct CountingAllocator;
+#[path = "support/counting.rs"]
+mod counting;
+use counting::allocations;
 
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-}
-
-fn count_allocation() {
-    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-}
-
-// SAFETY: every call is forwarded unchanged to the system allocator; counting touches only a
-// const-initialised thread-local `Cell`, which never allocates.
-unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        count_allocation();
-        // SAFETY: the caller upholds `GlobalAlloc::alloc`'s contract, which `System` shares.
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        // SAFETY: `ptr` came from `System` with this layout (every allocation goes through it).
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
-        count_allocation();
-        // SAFETY: as for `dealloc`; the caller upholds `realloc`'s contract.
-        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
-    }
-}
-
+/// Counts heap allocations, to check that `Recorder::tick` makes none (SPEC §3.3).
 #[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(|n| n.get())
-}
+static ALLOCATOR: counting::Counting = counting::Counting;
 
 /// A file in the temp dir, unique per test and process; removed when dropped.
 struct TempFile(PathBuf);
@@ -474,30 +442,4 @@ fn python_reader_reads_it() {
     for key in ["routine", "source", "controller", "terrain", "seed", "version"] {
         assert!(keys.contains(&Value::from(key)), "{key}");
     }
-}
-
-/// The writer thread's throughput and the file size per 1000 ticks:
-/// `cargo test --release --test recording -- --ignored --nocapture writer_throughput`.
-#[test]
-#[ignore = "a measurement, not a check"]
-fn writer_throughput() {
-    let file = TempFile::new("throughput");
-    let ticks = 100_000;
-    let records: Vec<TickRecord> = (0..ticks).map(|k| tick(k % TICKS)).collect();
-    let start = std::time::Instant::now();
-    let mut recorder = Recorder::create(&file.0, &info()).unwrap_or_else(|e| panic!("{e}"));
-    for (k, record) in records.iter().enumerate() {
-        recorder.tick(&TickRecord {
-            tick: k as u64,
-            ..*record
-        });
-    }
-    let summary = recorder.finish().unwrap_or_else(|e| panic!("{e}"));
-    let seconds = start.elapsed().as_secs_f64();
-    eprintln!(
-        "{ticks} ticks in {seconds:.3} s: {:.0} ticks/s ({:.1}× real time at 500 Hz); {:.1} kB per 1000 ticks",
-        ticks as f64 / seconds,
-        ticks as f64 / seconds / 500.0,
-        summary.bytes as f64 / ticks as f64
-    );
 }

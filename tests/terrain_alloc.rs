@@ -7,33 +7,13 @@ use shovel::geometry::{Pose, pose};
 use shovel::routine::{Cell, Tool};
 use shovel::terrain::TerrainModel;
 use shovel::terrain::spec::{Bedrock, Fibres, Jamming, Material, Rock, Terrain};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::f64::consts::PI;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+#[path = "support/counting.rs"]
+mod counting;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOCATOR: counting::Counting = counting::Counting;
 
 #[test]
 fn step_does_not_allocate() {
@@ -112,12 +92,12 @@ fn step_does_not_allocate() {
         p.translation.vector.z += 0.15 * s;
         poses.push(p);
     }
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting::allocations();
     let mut checksum = 0.0;
     for w in poses.windows(2) {
         checksum += model.step(&w[0], &w[1], 0.002).norm();
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = counting::allocations();
     assert!(checksum.is_finite() && checksum > 0.0);
     assert_eq!(after - before, 0, "step allocated {} times", after - before);
 }
