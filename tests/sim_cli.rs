@@ -352,6 +352,12 @@ fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
     assert!(killed.success());
     let out = child.wait_with_output().expect("wait");
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    assert!(
+        table.contains("interrupted"),
+        "the table says the trial was cut short:\n{table}"
+    );
+    assert!(!table.contains("completion           100.0 %"), "{table}");
     let (counts, _, summary) = read_back(&path);
     let ticks = counts["/tool"];
     assert!((100..5000).contains(&ticks), "{ticks} ticks before the interrupt");

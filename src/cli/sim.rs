@@ -53,8 +53,16 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         }
     };
     let interrupt = Arc::new(AtomicBool::new(false));
+    // The first Ctrl-C asks the loop to stop (it finalises the recording); a second one, should
+    // anything hang, exits at once.
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        if let Err(err) = signal_hook::flag::register(signal, Arc::clone(&interrupt)) {
+        let registered = signal_hook::flag::register_conditional_shutdown(
+            signal,
+            exit::INTERRUPTED,
+            Arc::clone(&interrupt),
+        )
+        .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
+        if let Err(err) = registered {
             eprintln!(
                 "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
             );
@@ -179,14 +187,20 @@ fn table(trials: &[TrialMetrics], request: &Request<'_>) -> String {
         ("peak torque", spread(s.peak_torque_nm, "N·m", 2)),
         ("duration", spread(s.duration_s, "s", 2)),
     ];
+    let interrupted = trials.iter().filter(|t| t.ending == "interrupted").count();
     let mut out = format!(
-        "routine `{}` · terrain `{}` · controller `{}` · {} trial{} from seed {}\n",
+        "routine `{}` · terrain `{}` · controller `{}` · {} trial{} from seed {}{}\n",
         first.routine,
         first.terrain,
         first.controller,
         s.trials,
         if s.trials == 1 { "" } else { "s" },
-        request.seed
+        request.seed,
+        if interrupted > 0 {
+            " (the last one interrupted)"
+        } else {
+            ""
+        }
     );
     for (name, value) in rows {
         out.push_str(&format!("  {name:<20} {value}\n"));

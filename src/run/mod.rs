@@ -61,7 +61,8 @@ pub struct Outcome {
     pub ending: Ending,
     /// Ticks executed; the simulated / wall time of the run is `ticks · DT`.
     pub ticks: u64,
-    /// Completion % (SPEC §3.3): 100 without a P-stop, else the share of the edge path reached.
+    /// Completion % (SPEC §3.3): 100 when the plan ran to its end, else the share of the edge
+    /// path reached.
     pub completion: f64,
     /// Largest |f| (N) and |τ| (N·m) the tool felt.
     pub peak_force: f64,
@@ -195,10 +196,11 @@ pub fn run<B: Backend>(
         },
         (ending, None) => ending,
     };
-    let completion = if ending.is_pstop() {
-        progress.percent(trajectory)
-    } else {
-        100.0
+    // 100 for a run that reached the end of its plan; otherwise (a P-stop, and also an interrupt
+    // or a failure, where SPEC §3.3 is silent) the share of the edge path actually reached.
+    let completion = match ending {
+        Ending::Completed | Ending::SettleTimeout => 100.0,
+        _ => progress.percent(trajectory),
     };
     if let Some(r) = recorder {
         let (level, text) = describe(&ending);
