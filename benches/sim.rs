@@ -105,6 +105,25 @@ fn simulated_ticks_1000(bencher: divan::Bencher, routine: &str) {
         });
 }
 
+/// The terrain step alone, open loop along the compiled plan of the ablation's primitives
+/// routine (swivel 3π/16 at π rad/s, dive 0.5; ~8,600 steps) on each terrain: the arm follows
+/// the plan exactly, so this is the terrain's share of the tick. Divide by the step count.
+#[divan::bench(args = TERRAINS, sample_count = 10)]
+fn terrain_steps_along_the_plan(bencher: divan::Bencher, terrain_name: &str) {
+    let (routine, trajectory) = ablation("raic_primitives");
+    let terrain = terrain(terrain_name);
+    bencher
+        .counter(divan::counter::ItemsCount::new(trajectory.samples.len() - 1))
+        .with_inputs(|| TerrainModel::new(&terrain, &routine.cell, &routine.tool, 7).expect("terrain"))
+        .bench_local_refs(|model| {
+            let mut sum = 0.0;
+            for pair in trajectory.samples.windows(2) {
+                sum += model.step(&pair[0].pose, &pair[1].pose, shovel::compile::trajectory::DT)[0];
+            }
+            sum
+        });
+}
+
 /// One whole scoop (one trial, RAIC with the primitives) on each terrain, no recording.
 #[divan::bench(args = TERRAINS, sample_count = 10, sample_size = 1)]
 fn scoop(bencher: divan::Bencher, terrain_name: &str) {

@@ -2,43 +2,22 @@
 //! counting global allocator (one per test binary, hence this file) checks it over a paper-sized
 //! scoop with every mechanism active: chains, fibres, a rock, spills and deposits.
 
-use nalgebra::{Isometry3, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 use shovel::geometry::{Pose, pose};
-use shovel::routine::{Cell, Tool};
 use shovel::terrain::TerrainModel;
 use shovel::terrain::spec::{Bedrock, Fibres, Jamming, Material, Rock, Terrain};
 use std::f64::consts::PI;
 
 #[path = "support/counting.rs"]
 mod counting;
+mod support;
 
 #[global_allocator]
 static ALLOCATOR: counting::Counting = counting::Counting;
 
 #[test]
 fn step_does_not_allocate() {
-    let cell = Cell {
-        name: "lab".into(),
-        box_min: Vector3::new(0.15, -0.45, -0.30),
-        box_max: Vector3::new(0.75, 0.45, -0.10),
-        force_limit: 60.0,
-        torque_limit: 10.0,
-        max_speed: 0.25,
-        max_rate: PI,
-        linear_accel: 0.25,
-        angular_accel: 1.0,
-        joint_limit: 2.0 * PI,
-        joint_speed: PI,
-    };
-    let tool = Tool {
-        name: "scoop".into(),
-        width: 0.10,
-        length: 0.15,
-        side_height: 0.06,
-        capacity: 900e-6,
-        pivot: Vector3::new(-0.10, 0.0, 0.0),
-        flange: Isometry3::identity(),
-    };
+    let (cell, tool) = support::stdlib_equipment();
     let terrain = Terrain {
         name: "everything".into(),
         material: Material {

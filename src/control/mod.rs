@@ -179,31 +179,13 @@ pub(crate) mod tests {
     use crate::compile::compile;
     use crate::compile::test_routines::{paper_routine, with_dive, with_swivel};
     use crate::geometry::pose;
-    use crate::routine::{Band, Gain};
     use nalgebra::Vector3;
 
+    /// The paper's controller (SPEC §3: K, B and the RAIC tuning) of either kind.
     pub(crate) fn paper(kind: ControllerKind) -> Controller {
         Controller {
-            name: "paper".into(),
             kind,
-            stiffness: Gain {
-                linear: 750.0,
-                angular: 80.0,
-            },
-            damping: Gain {
-                linear: 320.0,
-                angular: 12.0,
-            },
-            force_limit: 60.0,
-            torque_limit: 10.0,
-            feedforward: Band {
-                cutoff: 0.25,
-                band: 0.5,
-            },
-            feedback: Band {
-                cutoff: 0.0,
-                band: 0.25,
-            },
+            ..paper_routine().controller
         }
     }
 

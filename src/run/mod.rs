@@ -261,20 +261,31 @@ mod tests {
     use crate::pipeline::compile_and_preflight;
     use crate::robot::preflight::HOME;
 
-    #[test]
-    fn at_zero_load_the_loop_completes_at_the_final_pose_with_full_completion() {
-        let routine = with_swivel(paper_routine(), 0.3, std::f64::consts::PI);
-        let (trajectory, _) = compile_and_preflight(&routine, &HOME).expect("preflight");
+    /// Runs `routine` through the loop on `medium` from preflight's start joints.
+    fn run_on<M: crate::backend::sim::Medium>(
+        routine: &crate::routine::Routine,
+        medium: M,
+        interrupt: bool,
+    ) -> (Trajectory, Outcome) {
+        let (trajectory, _) = compile_and_preflight(routine, &HOME).expect("preflight");
         let control = Control::new(&routine.controller, &routine.cell);
-        let mut backend = SimBackend::new(&routine.tool, &routine.cell, Air);
+        let mut backend = SimBackend::new(&routine.tool, &routine.cell, medium);
+        let start = trajectory.joints[0];
         let outcome = run(
             &mut backend,
             &trajectory,
             &control,
-            &trajectory.joints[0],
+            &start,
             None,
-            &AtomicBool::new(false),
+            &AtomicBool::new(interrupt),
         );
+        (trajectory, outcome)
+    }
+
+    #[test]
+    fn at_zero_load_the_loop_completes_at_the_final_pose_with_full_completion() {
+        let routine = with_swivel(paper_routine(), 0.3, std::f64::consts::PI);
+        let (trajectory, outcome) = run_on(&routine, Air, false);
         assert_eq!(outcome.ending, Ending::Completed);
         assert_eq!(outcome.completion, 100.0);
         assert_eq!(outcome.peak_force, 0.0);
@@ -306,17 +317,7 @@ mod tests {
     #[test]
     fn a_pstop_ends_the_run_with_the_share_of_the_edge_path_reached() {
         let routine = paper_routine();
-        let (trajectory, _) = compile_and_preflight(&routine, &HOME).expect("preflight");
-        let control = Control::new(&routine.controller, &routine.cell);
-        let mut backend = SimBackend::new(&routine.tool, &routine.cell, HardPan);
-        let outcome = run(
-            &mut backend,
-            &trajectory,
-            &control,
-            &trajectory.joints[0],
-            None,
-            &AtomicBool::new(false),
-        );
+        let (trajectory, outcome) = run_on(&routine, HardPan, false);
         assert!(
             matches!(outcome.ending, Ending::ProtectiveStop { .. }),
             "{:?}",
@@ -341,17 +342,7 @@ mod tests {
     #[test]
     fn an_interrupt_stops_the_loop_at_once() {
         let routine = paper_routine();
-        let (trajectory, _) = compile_and_preflight(&routine, &HOME).expect("preflight");
-        let control = Control::new(&routine.controller, &routine.cell);
-        let mut backend = SimBackend::new(&routine.tool, &routine.cell, Air);
-        let outcome = run(
-            &mut backend,
-            &trajectory,
-            &control,
-            &trajectory.joints[0],
-            None,
-            &AtomicBool::new(true),
-        );
+        let (_, outcome) = run_on(&routine, Air, true);
         assert_eq!(outcome.ending, Ending::Interrupted { tick: 0 });
         assert_eq!(outcome.ticks, 0);
     }

@@ -51,3 +51,17 @@ pub fn routine(path: &Path, name: &str) -> Routine {
         .find(|r| r.name == name)
         .unwrap_or_else(|| panic!("no routine `{name}` in {}", path.display()))
 }
+
+/// The stdlib's cell and scoop (`std::cell::lab`, `std::tools::scoop`), as routines get them.
+pub fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Tool) {
+    let mut ws = Workspace::new();
+    let mut diags = Vec::new();
+    let cell = ws
+        .std_item("cell", "lab")
+        .and_then(|n| shovel::check::equipment::read_cell(&n, &mut diags));
+    let tool = ws
+        .std_item("tools", "scoop")
+        .and_then(|n| shovel::check::equipment::read_tool(&n, &mut diags));
+    assert!(diags.is_empty(), "{diags:?}");
+    (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+}
