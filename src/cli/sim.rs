@@ -89,6 +89,7 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
     };
     let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
     let mut code = exit::OK;
+    let mut unsettled: Vec<f64> = Vec::new();
     for k in 0..u64::from(request.trials) {
         let seed = request.seed.wrapping_add(k);
         let record = if k == 0 { recorder.as_mut() } else { None };
@@ -112,9 +113,14 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
             }
         }
         match &trial.outcome.ending {
-            Ending::SettleTimeout => eprintln!(
-                "warning: trial {k} (seed {seed}): the tool did not reach the final pose within 3 s after the plan ended"
-            ),
+            Ending::SettleTimeout => {
+                let target = trajectory
+                    .samples
+                    .last()
+                    .map_or(trial.outcome.final_pose, |s| s.pose);
+                let offset = (trial.outcome.final_pose.translation.vector - target.translation.vector).norm();
+                unsettled.push(offset);
+            }
             Ending::Guard { .. } | Ending::Failed { .. } => {
                 eprintln!(
                     "error: trial {k} (seed {seed}): {}",
@@ -138,6 +144,15 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
                 code = code.max(exit::USER);
             }
         }
+    }
+    if !unsettled.is_empty() {
+        let worst = unsettled.iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "warning: {} of {} trials did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended (up to {:.1} mm off: a held load's weight deflects the compliant tool by about m·g/K)",
+            unsettled.len(),
+            trials.len(),
+            worst * 1000.0
+        );
     }
     if code == exit::INTERRUPTED {
         eprintln!("interrupted: the simulated arm was stopped; the recording is complete");
