@@ -49,6 +49,10 @@ use jamming::{ChainInput, ForceChains};
 use nalgebra::{Vector3, Vector6};
 use obstacles::{ContactSum, Obstacle};
 use plates::Plates;
+/// Elastic travel of the bed ahead of the edge before the wedge fails (m) [est]: about 1 % strain
+/// of a 10 cm failure wedge, the order of the peak-strength strain of loose granular soils.
+pub const ELASTIC_TRAVEL: f64 = 1e-3;
+
 use resistance::{
     BedResistance, EarthmovingTable, GRAVITY, MAX_RAKE, MIN_RAKE, REGULARISATION_SPEED, cutting_force,
     dissipative,
@@ -201,6 +205,12 @@ pub struct TerrainModel {
     in_bed: bool,
     /// Width-averaged cut depth at the last step (m).
     mean_depth: f64,
+    /// The TCP's velocity and the scoop's angular velocity averaged over the edge's last
+    /// height-map cell of travel (m/s, rad/s): the motion the cutting wedge fails under.
+    travel: (Vector3<f64>, Vector3<f64>),
+    /// How far the bed ahead of the edge is loaded, 0–1: it grows with the edge's advance over
+    /// [`ELASTIC_TRAVEL`] and falls as the edge backs off, so a stalled edge keeps its load.
+    engagement: f64,
 }
 
 impl TerrainModel {
@@ -264,6 +274,8 @@ impl TerrainModel {
             parts: WrenchParts::default(),
             in_bed: false,
             mean_depth: 0.0,
+            travel: (Vector3::zeros(), Vector3::zeros()),
+            engagement: 0.0,
         })
     }
 
@@ -329,6 +341,21 @@ impl TerrainModel {
 
         // 2. Cutting edge.
         let cell = self.map.cell_size();
+        // The wedge's failure is a quasi-static, rate-independent response to the edge's path,
+        // resolved at the map's cell: its direction of advance is the motion averaged over the
+        // last cell of travel (an exponential path filter), not one tick's velocity, which
+        // carries the arm's tick-scale wobble of a few tens of µm.
+        let edge_travel = displacement.norm() + turn.norm() * 0.5 * self.shape.width;
+        let keep = (-edge_travel / cell).exp();
+        self.travel.0 = self.travel.0 * keep + velocity * (1.0 - keep);
+        self.travel.1 = self.travel.1 * keep + omega * (1.0 - keep);
+        let (travel_velocity, travel_omega) = self.travel;
+        // The bed ahead deforms elastically before the wedge fails: the load follows the edge's
+        // position over ELASTIC_TRAVEL (a stiff spring), not its velocity. A velocity switch
+        // (full force when advancing, none at rest) would be a damper of F / (1 mm/s) ≈ 3·10⁴
+        // N·s/m, far beyond what the explicit 2 ms loop integrates stably (B + c < 2M/dt).
+        self.engagement =
+            (self.engagement + displacement.dot(&cut_direction) / ELASTIC_TRAVEL).clamp(0.0, 1.0);
         let sample_width = self.plates.edge_sample_width;
         let mut cut_volume = 0.0;
         let (mut depth_sum, mut depth_max, mut quasi_static) = (0.0, 0.0f64, 0.0);
@@ -367,15 +394,18 @@ impl TerrainModel {
             );
             quasi_static += unloaded;
             let fee = unloaded + sample_width * surcharge * depth * factors.n_surcharge;
-            // The wedge fails under the edge's horizontal advance; its share of the edge's motion
+            // The wedge fails under the edge's horizontal advance; its share of the edge's travel
             // scales the force (a closing rotation lifts the edge more than it advances it).
-            let advance = point_velocity.dot(&cut_direction);
-            if advance <= 0.0 {
+            // The share comes from the travel over the last cell; the engagement carries the
+            // load through a stall and releases it as the edge backs off the face.
+            let travel = travel_velocity + travel_omega.cross(&arm);
+            let advance = travel.dot(&cut_direction);
+            if !(advance > 0.0) || !(self.engagement > 0.0) {
                 continue;
             }
-            let ramp = (advance / REGULARISATION_SPEED).min(1.0) * (advance / point_velocity.norm());
+            let ramp = self.engagement * (advance / travel.norm());
             let tearing = fibre_strength * sample_width * depth / sin_rake;
-            let force = dissipative(cut_unit * ((fee + tearing) * ramp), &point_velocity);
+            let force = dissipative(cut_unit * ((fee + tearing) * ramp), &travel);
             let lever = arm - x_axis * (depth / (3.0 * sin_rake));
             cut_force += force;
             cut_torque += lever.cross(&force);
@@ -490,7 +520,7 @@ impl TerrainModel {
 
         // Bulldozing: the heap slides over the bed on its internal friction while the scoop
         // advances.
-        let advance_speed = velocity.dot(&cut_direction);
+        let advance_speed = travel_velocity.dot(&cut_direction);
         if in_bed && self.contents.heap > 0.0 && advance_speed > 0.0 {
             let push = self.bulk.unit_weight * self.contents.heap * self.bulk.tan_friction;
             let force = -cut_direction * (push * (advance_speed / REGULARISATION_SPEED).min(1.0));
@@ -516,9 +546,16 @@ impl TerrainModel {
             if let Some(surface) = surface {
                 let depth = surface - point.z;
                 if depth > 0.0 {
-                    let force = self
-                        .bed
-                        .element_force(&outward, &point_velocity, depth, element.area);
+                    // As for the cut: the bed answers the element's travel over the last cell,
+                    // not one tick's velocity, whose tick-scale wobble would flip the leading-face
+                    // test and the friction direction every period.
+                    // The result is still projected on the present motion, so it never does
+                    // positive work even where the two differ (a swivel's reversal).
+                    let travel = travel_velocity + travel_omega.cross(&arm);
+                    let force = dissipative(
+                        self.bed.element_force(&outward, &travel, depth, element.area),
+                        &point_velocity,
+                    );
                     plate_force += force;
                     plate_torque += arm.cross(&force);
                 }

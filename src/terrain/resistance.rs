@@ -8,8 +8,10 @@
 //!   normal: on the tool `F (−cos δ ẑ_s − sin δ x̂_s)` (the chip pushes the blade back and down
 //!   and drags it along its face). The wedge is a horizontal-cutting model: it acts on the
 //!   edge's horizontal advance along the scoop's axis, scaled by that advance's share of the
-//!   edge's speed (a closing rotation mostly lifts the edge; lifting the overburden is left to
-//!   the RFT elements). The rake angle α is the bottom plate's angle to horizontal, clamped to
+//!   edge's travel (a closing rotation mostly lifts the edge; lifting the overburden is left to
+//!   the RFT elements). The wedge fails quasi-statically under the edge's path, so that share
+//!   and the no-positive-work projection use the motion averaged over the last height-map cell
+//!   of travel, not one control tick's velocity with the arm's tick-scale wobble in it. The rake angle α is the bottom plate's angle to horizontal, clamped to
 //!   [20°, 90°]: below 20° the planar wedge grows without bound (N_γ ∝ cot α) and would no
 //!   longer fit in front of a 15 cm scoop [est]. Adhesion c_a and the inertial term
 //!   are left out (c_a ≈ 0 for dry media; ρv²wd is < 1 % at 4 cm/s).

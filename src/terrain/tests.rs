@@ -62,18 +62,32 @@ fn no_force_above_the_surface() {
     assert_eq!(m.held_volume(), 0.0);
 }
 
-/// Granular resistance only dissipates: without chains or obstacles the power f·v + τ·ω of the
-/// resistive parts is never positive, through penetration, drag with swivel, closing and lift.
+/// Granular resistance dissipates: without chains or obstacles the work of the resistive parts
+/// on the scoop, through penetration, drag with swivel, closing and lift, is never positive at
+/// any point of the run; the only positive power is the bed's elastic release ahead of the edge
+/// (at most F · ELASTIC_TRAVEL per release), a vanishing share of what is dissipated.
 #[test]
 fn resistance_opposes_motion() {
     let mut m = model(&terrain(sand()), 2);
     let (poses, _) = pds(entry(), 0.07, 0.25, 0.04, paper_swivel());
+    let (mut work, mut released) = (0.0, 0.0);
     for (k, (_, parts)) in run(&mut m, &poses).iter().enumerate() {
         let twist = crate::geometry::diff(&poses[k + 1], &poses[k]) / DT;
         let resistive = parts.cutting + parts.plates + parts.bulldozing;
         let power = resistive.dot(&twist);
-        assert!(power <= 1e-9, "step {k}: power {power} W");
+        work += power * DT;
+        released += power.max(0.0) * DT;
+        assert!(
+            work <= 1e-12,
+            "step {k}: the resistance has done {work} J of positive work"
+        );
     }
+    assert!(work < 0.0);
+    assert!(
+        released <= 0.01 * -work,
+        "released {released} J of {} J dissipated",
+        -work
+    );
 }
 
 /// Deeper cuts take more force (FEE: F ∝ d² for a cohesionless bed).
@@ -290,5 +304,57 @@ fn stdlib_terrains_parse() {
             "rock_in_soil",
             "slope_in_gravel"
         ]
+    );
+}
+
+/// A steady drag at constant depth and speed gives a smooth cutting force, also when the arm's
+/// position wobbles from tick to tick by its repeatability (±30 µm, a UR5e's rated ±0.03 mm):
+/// the wedge fails under the edge's path, and one tick of that wobble moves the edge by ~0.1 mm,
+/// which changes the cut's depth — the only thing the FEE force depends on here — by a hundredth
+/// of a millimetre. From one tick to the next the force may change by no more than its depth
+/// sensitivity over one height-map cell h (the jump of a cell crossing), w γ N_γ ((d + h)² − d²)
+/// with the heap's surcharge term w q h N_q on top; a force that follows the tick's velocity
+/// direction instead jumps by a large share of itself.
+#[test]
+fn steady_drag_gives_a_smooth_cutting_force() {
+    let material = sand();
+    let depth = 0.05;
+    let (mut poses, phases) = pds(entry(), depth, 0.15, 0.04, Modifiers::default());
+    let mut rng = fastrand::Rng::with_seed(11);
+    let repeatability = 30e-6;
+    for p in &mut poses[phases.drag_start + 1..=phases.scoop_start] {
+        p.translation.vector.x += repeatability * (2.0 * rng.f64() - 1.0);
+        p.translation.vector.z += repeatability * (2.0 * rng.f64() - 1.0);
+    }
+    let bed = terrain(material.clone());
+    let mut m = model(&bed, 5);
+    let out = run(&mut m, &poses[..=phases.scoop_start]);
+    // Steady from one cell of drag on (the turn from the plunge into the drag is over).
+    let settled = phases.drag_start + (0.01 / (0.04 * DT)) as usize;
+    let factors = resistance::EarthmovingFactors::solve(PI / 6.0, material.friction, material.wall_friction)
+        .expect("wedge");
+    let (w, h, gamma) = (0.10, bed.resolution, material.density * GRAVITY);
+    // The heap's surcharge is at most its whole weight on the wedge's surface.
+    let heap_limit = w * 0.06 * 0.06 / (2.0 * material.repose.tan());
+    let wedge = depth * (1.0 / (PI / 6.0).tan() + 1.0 / factors.failure_angle.tan());
+    let surcharge = gamma * heap_limit / (w * wedge);
+    let cell_jump = w * gamma * factors.n_gamma * ((depth + h).powi(2) - depth * depth)
+        + w * surcharge * h * factors.n_surcharge;
+    let mut worst = (0.0f64, 0usize);
+    for k in settled..out.len() {
+        let change = (out[k].1.cutting - out[k - 1].1.cutting)
+            .fixed_rows::<3>(0)
+            .norm();
+        if change > worst.0 {
+            worst = (change, k);
+        }
+    }
+    let mean_force = mean(out[settled..].iter().map(|(_, p)| force_norm(&p.cutting)));
+    assert!(mean_force > 1.0, "the drag cuts: {mean_force} N");
+    assert!(
+        worst.0 < cell_jump,
+        "step {}: the cutting force jumped {:.2} N (mean {mean_force:.2} N); a cell crossing may jump {cell_jump:.2} N",
+        worst.1,
+        worst.0
     );
 }
