@@ -65,13 +65,15 @@ fn control_tick(bencher: divan::Bencher, routine: &str) {
     bencher.bench_local(|| divan::black_box(control.tick(&mut state, now, next, divan::black_box(&wrench))));
 }
 
-/// 1,000 consecutive simulated ticks from the middle of the drag on gravel: read → control →
-/// command (arm IK + terrain step). Divide the time by 1,000 for one tick.
-#[divan::bench(args = ["raic_primitives", "impedance_pds"])]
-fn simulated_ticks_1000(bencher: divan::Bencher, routine: &str) {
-    let (routine, trajectory) = ablation(routine);
+/// 1,000 consecutive simulated ticks from the middle of the drag: read → control → command (arm
+/// IK + terrain step), closed loop. The routine and terrain are one that runs without a P-stop
+/// (`raic_pds` on pebbles and on gravel, seed 0), so every tick does the full work. Divide the
+/// time by 1,000 for one tick.
+#[divan::bench(args = ["pebbles", "gravel"], sample_count = 50)]
+fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
+    let (routine, trajectory) = ablation("raic_pds");
     let control = Control::new(&routine.controller, &routine.cell);
-    let model = TerrainModel::new(&terrain("gravel"), &routine.cell, &routine.tool, 0).expect("terrain");
+    let model = TerrainModel::new(&terrain(terrain_name), &routine.cell, &routine.tool, 0).expect("terrain");
     let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
     let mut state = State {
         pose: trajectory.samples[0].pose,
@@ -84,22 +86,31 @@ fn simulated_ticks_1000(bencher: divan::Bencher, routine: &str) {
     backend
         .start(&trajectory.samples[0].pose, &trajectory.joints[0])
         .expect("start");
-    // Advance to mid-drag at zero load (the same commands the loop would send without a P-stop).
+    let tick = |backend: &mut SimBackend<TerrainModel>,
+                control_state: &mut ControlState,
+                state: &mut State,
+                index| {
+        backend.read(state).expect("read");
+        let (now, next) = plan_at(&trajectory, index);
+        let out = control.tick(control_state, now, next, &state.wrench);
+        backend.command(&out.command).expect("the arm follows");
+    };
+    // The loop as it runs, up to the middle of the drag.
     let middle = (trajectory.phases.t1 + trajectory.phases.t2) / 2.0;
     let start_index = (middle / shovel::compile::trajectory::DT) as usize;
     for index in 0..start_index {
-        let (now, next) = plan_at(&trajectory, index);
-        let out = control.tick(&mut control_state, now, next, &Vector6::zeros());
-        backend.command(&out.command).expect("the arm follows");
+        tick(&mut backend, &mut control_state, &mut state, index);
     }
+    assert_eq!(
+        state.safety,
+        Safety::Normal,
+        "the bench needs a run that is still cutting"
+    );
     bencher
-        .with_inputs(|| (backend.clone(), control_state))
-        .bench_local_values(|(mut backend, mut control_state)| {
+        .with_inputs(|| (backend.clone(), control_state, state))
+        .bench_local_values(|(mut backend, mut control_state, mut state)| {
             for index in start_index..start_index + 1000 {
-                backend.read(&mut state).expect("read");
-                let (now, next) = plan_at(&trajectory, index);
-                let out = control.tick(&mut control_state, now, next, &state.wrench);
-                backend.command(&out.command).expect("the arm follows");
+                tick(&mut backend, &mut control_state, &mut state, index);
             }
             divan::black_box(state.wrench)
         });
@@ -124,10 +135,12 @@ fn terrain_steps_along_the_plan(bencher: divan::Bencher, terrain_name: &str) {
         });
 }
 
-/// One whole scoop (one trial, RAIC with the primitives) on each terrain, no recording.
+/// One whole scoop (one trial of `raic_pds`, seed 0, no recording) on each terrain, from the
+/// terrain's construction to the end of the run (which on some terrains is a P-stop: see the
+/// README's results for how far each gets).
 #[divan::bench(args = TERRAINS, sample_count = 10, sample_size = 1)]
 fn scoop(bencher: divan::Bencher, terrain_name: &str) {
-    let (routine, trajectory) = ablation("raic_primitives");
+    let (routine, trajectory) = ablation("raic_pds");
     let terrain = terrain(terrain_name);
     let interrupt = AtomicBool::new(false);
     bencher.bench_local(|| {
