@@ -1,5 +1,5 @@
-//! The fibre network of mulch (`Material::fibres`). Two effects [est — the reference gives only
-//! the apparent cohesion range 0.5–2 kPa and the entangling character of wood chips]:
+//! The fibre network of mulch (`Material::fibres`). Two effects [est — the literature at hand gives only
+//! an apparent cohesion range 0.5–2 kPa and the entangling character of wood chips]:
 //!
 //! - **Cut face**: the network must be torn where the edge cuts, a stress `strength` (Pa) over
 //!   the submerged cut face, added to the FEE cutting force (see `resistance`).

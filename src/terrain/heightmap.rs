@@ -1,5 +1,5 @@
 //! The bed's free surface: a 2.5-D height grid over the cell's box (SPEC §6; the `soil_dynamics_cpp`
-//! / OceanWATERS style of the reference's recipe §6 [est]). Every other part of the terrain model
+//! / NASA OceanWATERS style of swept-volume terrain [est]). Every other part of the terrain model
 //! reads depths from it; the cutting edge lowers it ([`HeightMap::lower_to`]) and spilled material
 //! is put back on it ([`HeightMap::deposit`]). Heights are f64 so that volume bookkeeping closes to
 //! rounding error.

@@ -1,7 +1,7 @@
 //! Force chains in coarse media (SPEC §6: "force chains build with monotone penetration and are
 //! broken by reversing shear"). When grains are not much smaller than the tool, drag is stick-slip:
 //! jammed states form and collapse, a saw-tooth force (Albert et al., PRE 64 031307 and PRL 84
-//! 5122 [src]; a stochastic release model reproduces it, PRE 64 051303 [src]). The reference's
+//! 5122 [src]; a stochastic release model reproduces it, PRE 64 051303 [src]). A
 //! phenomenological recipe [est] is implemented directly:
 //!
 //! - **Build**: while the edge is in the bed and advances along the scoop's horizontal cutting

@@ -19,7 +19,7 @@
 //!
 //! The sum is the wrench the terrain exerts on the tool, [fx, fy, fz, τx, τy, τz] in world axes
 //! with torques about the TCP at `to`. Quasi-static cutting of this 10 cm scoop is only ~5–10 N
-//! (reference §2.1); the large loads that stop a UR5e come from chains, bearing, bulldozing and
+//! (the FEE, see [`resistance`]); the large loads that stop a UR5e come from chains, bearing, bulldozing and
 //! obstacles, which is where the model puts them.
 
 // Guards are written `!(x > 0.0)` on purpose: NaN fails them too.

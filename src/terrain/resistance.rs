@@ -1,7 +1,7 @@
 //! Granular resistance: what the bed does to the plates. Two models, each where it is valid:
 //!
 //! - **Cutting face: the Fundamental Earthmoving Equation** (Reece 1964, McKyes 1985 N-factors;
-//!   the form of the reference §2.1, [src Wagner 2505.19330]). Per edge sample of width w at
+//!   the form of Wagner, arXiv 2505.19330 [src]). Per edge sample of width w at
 //!   cutting depth d (the bed just ahead of the edge minus the edge height):
 //!   `F = w (γ d² N_γ + c d N_c + q d N_q)`, γ = ρ g, c = cohesion, q = surcharge of the heap
 //!   ahead; β (the failure plane) minimises N_γ (passive failure). F acts at δ to the blade
@@ -16,7 +16,7 @@
 //!   longer fit in front of a 15 cm scoop [est]. Adhesion c_a and the inertial term
 //!   are left out (c_a ≈ 0 for dry media; ρv²wd is < 1 % at 4 cm/s).
 //! - **Every other submerged face: resistive force theory** (Li, Zhang, Goldman, Science 2013;
-//!   generic coefficients of the reference §2.3 [src `qishuny/3D-RFT-wheel`]). An element of area
+//!   generic coefficients [src, as in `qishuny/3D-RFT-wheel`]). An element of area
 //!   A at depth |z| below the local bed, moving with velocity v into the bed (outer face leading),
 //!   feels `ζ |z| A_p (−α_x ê + α_z ẑ)`: ê is the horizontal direction of motion, γ the angle of
 //!   v below horizontal, β the plate's angle in the (ê, ẑ) plane (positive when it rises toward
@@ -39,7 +39,7 @@ pub const GRAVITY: f64 = 9.81;
 /// Below this speed (m/s) resistance ramps linearly to zero (a kinematic tool at rest feels none).
 pub const REGULARISATION_SPEED: f64 = 1e-3;
 
-/// Generic RFT coefficients (dimensionless shares of ζ), Li et al. 2013 via the reference §2.3.
+/// Generic RFT coefficients (dimensionless shares of ζ), Li, Zhang & Goldman, Science 2013.
 mod generic {
     pub const A00: f64 = 0.206;
     pub const A10: f64 = 0.169;
@@ -263,7 +263,7 @@ mod tests {
     use crate::terrain::test_support::sand;
     use std::f64::consts::FRAC_PI_2;
 
-    /// The reference's worked check: w 0.10 m, d 0.05 m, α 45°, loose sand ρ 1500 kg/m³,
+    /// A worked check of the FEE: w 0.10 m, d 0.05 m, α 45°, loose sand ρ 1500 kg/m³,
     /// φ 32°, δ 20° → β* ≈ 33°, N_γ ≈ 1.50, F ≈ 5.5 N (F_h 5.0, F_v 2.3).
     #[test]
     fn fee_reproduces_the_worked_check() {

@@ -40,7 +40,7 @@ pub fn scoop() -> Tool {
     }
 }
 
-/// Loose dry sand of the reference's worked check.
+/// Loose dry sand of the FEE worked check.
 pub fn sand() -> Material {
     Material {
         density: 1500.0,
