@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 /// How many samples ahead one update looks past a sample that is not nearer: enough to cross
 /// the rests at phase corners (a few identical samples) without scanning the whole plan.
-const LOOKAHEAD: usize = 64;
+const LOOKAHEAD: usize = 16;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {

@@ -28,6 +28,9 @@ pub struct HeightMap {
     heights: Vec<f64>,
     /// The box bottom (m): nothing is cut below it.
     bottom: f64,
+    /// No cell is higher than this (m): cuts only lower cells, deposits raise it. Lets the
+    /// plates skip elements that are above the whole bed without probing the map.
+    top: f64,
 }
 
 /// A read-only view of the map for recordings.
@@ -82,10 +85,12 @@ impl HeightMap {
         let (columns, rows) = (columns as usize, rows as usize);
         let surface = cell_box.box_max.z;
         let amplitude = roughness.clamp(0.0, 0.5 * depth);
-        let heights = (0..columns * rows)
+        let heights: Vec<f64> = (0..columns * rows)
             .map(|_| surface + amplitude * (2.0 * rng.f64() - 1.0))
             .collect();
+        let top = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         Ok(Self {
+            top,
             origin: Vector2::new(cell_box.box_min.x, cell_box.box_min.y),
             cell: resolution,
             inverse_cell: 1.0 / resolution,
@@ -94,6 +99,11 @@ impl HeightMap {
             heights,
             bottom: cell_box.box_min.z,
         })
+    }
+
+    /// An upper bound of every cell's height (m).
+    pub fn top(&self) -> f64 {
+        self.top
     }
 
     pub fn cell_size(&self) -> f64 {
@@ -170,7 +180,9 @@ impl HeightMap {
                 if column < 0 || column >= self.columns as isize {
                     continue;
                 }
-                self.heights[row as usize * self.columns + column as usize] += rise;
+                let height = &mut self.heights[row as usize * self.columns + column as usize];
+                *height += rise;
+                self.top = self.top.max(*height);
                 landed += per_cell;
             }
         }

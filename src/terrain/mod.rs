@@ -530,9 +530,13 @@ impl TerrainModel {
         // 6. Plates: RFT and wall friction below the local bed; obstacle contact.
         let (mut plate_force, mut plate_torque) = (Vector3::zeros(), Vector3::zeros());
         let has_obstacles = self.obstacles.iter().any(Option::is_some);
+        let bed_top = self.map.top();
         for element in &self.plates.elements {
             let arm = rotation * element.position;
             let point = tcp + arm;
+            if point.z >= bed_top && !has_obstacles {
+                continue;
+            }
             let outward = rotation * element.outward;
             // The bed beside the face, one cell out: a side plate feels the uncut bed next to
             // the trench, the floor the trench below it.
