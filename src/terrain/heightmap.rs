@@ -123,7 +123,9 @@ impl HeightMap {
         if !(u >= 0.0 && v >= 0.0) {
             return None;
         }
-        let (column, row) = (u as usize, v as usize);
+        // Through u32: a saturating f64 → u32 conversion is a few instructions, f64 → usize
+        // (u64) several times that, and this runs ~60 times a tick. Any in-box index fits.
+        let (column, row) = (u as u32 as usize, v as u32 as usize);
         (column < self.columns && row < self.rows).then_some(row * self.columns + column)
     }
 
