@@ -99,7 +99,7 @@ impl Contents {
     }
 
     /// Height of the heap ahead of a blade of `width` (m): a prism of triangular section at the
-    /// repose angle, V = w h² / (2 tan ψ), so h = √(2 V tan ψ / w) [est].
+    /// repose angle, V = w h² / (2 tan ψ), so h = √(2 V tan ψ / w) \[est\].
     pub fn heap_height(&self, width: f64, repose: f64) -> f64 {
         if !(self.heap > 0.0) || !(width > 0.0) {
             return 0.0;

@@ -1,5 +1,5 @@
 //! The bed's free surface: a 2.5-D height grid over the cell's box (SPEC §6; the `soil_dynamics_cpp`
-//! / NASA OceanWATERS style of swept-volume terrain [est]). Every other part of the terrain model
+//! / NASA OceanWATERS style of swept-volume terrain \[est\]). Every other part of the terrain model
 //! reads depths from it; the cutting edge lowers it ([`HeightMap::lower_to`]) and spilled material
 //! is put back on it ([`HeightMap::deposit`]). Heights are f64 so that volume bookkeeping closes to
 //! rounding error.
@@ -51,7 +51,7 @@ pub struct HeightMapView<'a> {
 impl HeightMap {
     /// A flat bed at the box surface with grain-scale roughness: every cell is offset by a
     /// uniform random amount in ±`roughness` (m). Grains stick out of a levelled bed by about a
-    /// quarter of their size [est]; the caller chooses the amplitude.
+    /// quarter of their size \[est\]; the caller chooses the amplitude.
     pub fn new(
         cell_box: &Cell,
         resolution: f64,

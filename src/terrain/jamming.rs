@@ -1,8 +1,8 @@
 //! Force chains in coarse media (SPEC §6: "force chains build with monotone penetration and are
 //! broken by reversing shear"). When grains are not much smaller than the tool, drag is stick-slip:
 //! jammed states form and collapse, a saw-tooth force (Albert et al., PRE 64 031307 and PRL 84
-//! 5122 [src]; a stochastic release model reproduces it, PRE 64 051303 [src]). A
-//! phenomenological recipe [est] is implemented directly:
+//! 5122 \[src\]; a stochastic release model reproduces it, PRE 64 051303 \[src\]). A
+//! phenomenological recipe \[est\] is implemented directly:
 //!
 //! - **Build**: while the edge is in the bed and advances along the scoop's horizontal cutting
 //!   direction ĉ, the chain force grows by `stiffness` per metre of advance; retreat unloads it
@@ -18,11 +18,11 @@
 //!   metres; the new direction then counts as monotone until it reverses again.
 //!
 //! Calibration: vibratory tillage reduces draft when the velocity ratio λ = 2πfA/v exceeds 1
-//! [recall], by 29–34 % (subsoiler, Karoonboonyanan et al. [src]) to > 60 % (A = 50 mm, 3.4 Hz
-//! [src]). In this model a reversal erases the chain, so the mean chain force under oscillation
+//! \[recall\], by 29–34 % (subsoiler, Karoonboonyanan et al. \[src\]) to > 60 % (A = 50 mm, 3.4 Hz
+//! \[src\]). In this model a reversal erases the chain, so the mean chain force under oscillation
 //! is that of chains built over the advance made between reversals; a swivel with λ > 1 sweeps
 //! more than `reversal` each half period, which is the regime where the literature reports the
-//! large reductions. `reversal` is a few grain diameters [est]; it is a terrain parameter, not
+//! large reductions. `reversal` is a few grain diameters \[est\]; it is a terrain parameter, not
 //! tuned to any routine's outcome.
 
 use crate::terrain::spec::Jamming;

@@ -49,7 +49,7 @@ use jamming::{ChainInput, ForceChains};
 use nalgebra::{Vector3, Vector6};
 use obstacles::{ContactSum, Obstacle};
 use plates::Plates;
-/// Elastic travel of the bed ahead of the edge before the wedge fails (m) [est]: about 1 % strain
+/// Elastic travel of the bed ahead of the edge before the wedge fails (m) \[est\]: about 1 % strain
 /// of a 10 cm failure wedge, the order of the peak-strength strain of loose granular soils.
 pub const ELASTIC_TRAVEL: f64 = 1e-3;
 
@@ -152,9 +152,9 @@ struct Bulk {
     sin_wall: f64,
 }
 
-/// Rough surface amplitude as a share of the grain size [est].
+/// Rough surface amplitude as a share of the grain size \[est\].
 const ROUGHNESS_PER_GRAIN: f64 = 0.25;
-/// Largest roughness amplitude (m) [est].
+/// Largest roughness amplitude (m) \[est\].
 const MAX_ROUGHNESS: f64 = 0.01;
 /// Spilled material falling on one spot is gathered up to this volume (m³) before it lands.
 const FALLING_BATCH: f64 = 2e-6;
@@ -170,9 +170,9 @@ struct Falling {
     pile: f64,
 }
 
-/// How far ahead of the edge a heap left behind lands (m) [est].
+/// How far ahead of the edge a heap left behind lands (m) \[est\].
 const HEAP_OFFSET: f64 = 0.03;
-/// How far beside the scoop's sides the heap's overflow lands (m) [est].
+/// How far beside the scoop's sides the heap's overflow lands (m) \[est\].
 const WINDROW_OFFSET: f64 = 0.02;
 /// The overflow lands in batches of this volume (m³): windrows form along the drag.
 const WINDROW_BATCH: f64 = 10e-6;

@@ -1,7 +1,7 @@
 //! Granular resistance: what the bed does to the plates. Two models, each where it is valid:
 //!
 //! - **Cutting face: the Fundamental Earthmoving Equation** (Reece 1964, McKyes 1985 N-factors;
-//!   the form of Wagner, arXiv 2505.19330 [src]). Per edge sample of width w at
+//!   the form of Wagner, arXiv 2505.19330 \[src\]). Per edge sample of width w at
 //!   cutting depth d (the bed just ahead of the edge minus the edge height):
 //!   `F = w (γ d² N_γ + c d N_c + q d N_q)`, γ = ρ g, c = cohesion, q = surcharge of the heap
 //!   ahead; β (the failure plane) minimises N_γ (passive failure). F acts at δ to the blade
@@ -13,21 +13,21 @@
 //!   and the no-positive-work projection use the motion averaged over the last height-map cell
 //!   of travel, not one control tick's velocity with the arm's tick-scale wobble in it. The rake angle α is the bottom plate's angle to horizontal, clamped to
 //!   [20°, 90°]: below 20° the planar wedge grows without bound (N_γ ∝ cot α) and would no
-//!   longer fit in front of a 15 cm scoop [est]. Adhesion c_a and the inertial term
+//!   longer fit in front of a 15 cm scoop \[est\]. Adhesion c_a and the inertial term
 //!   are left out (c_a ≈ 0 for dry media; ρv²wd is < 1 % at 4 cm/s).
 //! - **Every other submerged face: resistive force theory** (Li, Zhang, Goldman, Science 2013;
 //!   generic coefficients [src, as in `qishuny/3D-RFT-wheel`]). An element of area
 //!   A at depth |z| below the local bed, moving with velocity v into the bed (outer face leading),
 //!   feels `ζ |z| A_p (−α_x ê + α_z ẑ)`: ê is the horizontal direction of motion, γ the angle of
 //!   v below horizontal, β the plate's angle in the (ê, ẑ) plane (positive when it rises toward
-//!   the motion), A_p the area projected into that plane (the 3-D extension by projection [est]).
+//!   the motion), A_p the area projected into that plane (the 3-D extension by projection \[est\]).
 //!   This is the bearing under the back when it swings down, the sides pushed sideways by
 //!   swivel, and any plunge of a plate into uncut bed.
 //!
 //! The split avoids counting the cut twice: the edge lowers the height map where it passes, so
 //! the bottom plate behind it lies in its own trench and the FEE carries the cutting force.
 //! Sliding faces also feel wall friction `tan δ · K₀ γ |z|` (Jaky K₀ = 1 − sin φ, at-rest earth
-//! pressure [recall]) — the side-wall term that Balovnev's side-plate row stands for [src
+//! pressure \[recall\]) — the side-wall term that Balovnev's side-plate row stands for [src
 //! `nasa/ow_simulator`]. Every resistive force is regularised below 1 mm/s (the smooth contact of
 //! Dyad's `SoilContact`, `tanh(v/v_t)` [src help.juliahub.com], here a linear ramp) and projected
 //! so it never does positive work: granular resistance only dissipates.
