@@ -8,7 +8,6 @@ use nalgebra::Vector6;
 use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
 use shovel::check::scope::Workspace;
-use shovel::check::terrain::read_terrain;
 use shovel::compile::trajectory::Trajectory;
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
@@ -48,9 +47,7 @@ fn ablation(name: &str) -> (Routine, Trajectory) {
 }
 
 fn terrain(name: &str) -> Terrain {
-    let mut ws = Workspace::new();
-    let node = ws.std_item("terrains", name).expect("stdlib terrain");
-    read_terrain(&node, &mut Vec::new()).expect("terrain reads")
+    shovel::check::terrain::stdlib_terrain(name).expect("stdlib terrain")
 }
 
 #[divan::bench(args = ["raic_primitives", "impedance_primitives"])]

@@ -33,13 +33,9 @@ fn every_script_in_the_library_checks_and_passes_preflight() {
 fn every_library_routine_runs_in_the_simulator_without_an_arm_or_guard_failure() {
     use shovel::run::Ending;
     use shovel::run::simulate::{Pace, simulate_trial};
-    let mut ws = shovel::check::scope::Workspace::new();
     let terrains: Vec<_> = ["pebbles", "soil"]
         .iter()
-        .map(|name| {
-            let node = ws.std_item("terrains", name).expect("stdlib terrain");
-            shovel::check::terrain::read_terrain(&node, &mut Vec::new()).expect("reads")
-        })
+        .map(|name| shovel::check::terrain::stdlib_terrain(name).expect("stdlib terrain"))
         .collect();
     let files = collect_scripts(&[support::repo().join("scripts")]).expect("scripts/");
     let interrupt = std::sync::atomic::AtomicBool::new(false);

@@ -6,8 +6,6 @@ mod support;
 
 use nalgebra::Vector6;
 use shovel::backend::sim::SimBackend;
-use shovel::check::scope::Workspace;
-use shovel::check::terrain::read_terrain;
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::run::run;
 use shovel::terrain::TerrainModel;
@@ -22,10 +20,7 @@ use counting::allocations_during;
 static ALLOCATOR: counting::Counting = counting::Counting;
 
 fn stdlib_terrain(name: &str) -> Terrain {
-    let mut ws = Workspace::new();
-    let node = ws.std_item("terrains", name).expect("stdlib terrain");
-    let mut diags = Vec::new();
-    read_terrain(&node, &mut diags).expect("stdlib terrain reads")
+    shovel::check::terrain::stdlib_terrain(name).expect("stdlib terrain")
 }
 
 fn ablation(name: &str) -> shovel::routine::Routine {

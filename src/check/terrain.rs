@@ -129,3 +129,11 @@ fn part<T>(
     g.finish(diags);
     value.map(Some)
 }
+
+/// A stdlib terrain (`std::terrains::NAME`) read into [`Terrain`]: what tests, benchmarks and
+/// callers without a script of their own start from. `None` when there is no such item.
+pub fn stdlib_terrain(name: &str) -> Option<Terrain> {
+    let mut ws = super::scope::Workspace::new();
+    let node = ws.std_item("terrains", name)?;
+    read_terrain(&node, &mut Vec::new())
+}

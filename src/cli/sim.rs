@@ -72,7 +72,8 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         Some(path) => {
             let info = RunInfo {
                 routine: routine.name.clone(),
-                source: std::fs::read_to_string(request.file).unwrap_or_default(),
+                // The text the checker read (not a second read of the file).
+                source: loaded.ws.sources.get(routine.span.file).text.clone(),
                 controller: format!("{:?}", routine.controller),
                 terrain: format!("{terrain:?}"),
                 seed: request.seed,

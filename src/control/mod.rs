@@ -323,7 +323,7 @@ pub(crate) mod tests {
         let control = Control::new(&paper(ControllerKind::Impedance), &routine.cell);
         let here = pose(Vector3::new(0.6, 0.0, -0.15), 0.0, 0.0, 0.0);
         let mut state = ControlState::start(here);
-        // A 500 N shove accelerates the 1 kg tool beyond 1 m/s within a tick? No: 1 m/s² per N.
+        // 10⁶ N on the unit mass: 2,000 m/s after one 2 ms tick, far past the 1 m/s bound.
         let shove = Vector6::new(1.0e6, 0.0, 0.0, 0.0, 0.0, 0.0);
         let out = control.tick(&mut state, &here, &here, &shove);
         assert!(matches!(out.trip, Some(Trip::Speed { .. })), "{:?}", out.trip);
