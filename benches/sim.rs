@@ -149,7 +149,7 @@ fn scoop(bencher: divan::Bencher, terrain_name: &str) {
 /// MCAP file. It bounds how fast a recorded trial can run (the loop waits for the writer).
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn record_ticks_10000(bencher: divan::Bencher) {
-    use shovel::record::{Recorder, RunInfo, TickRecord};
+    use shovel::record::{Recorder, RunInfo, Stage, TickRecord};
     let (_, trajectory) = ablation("raic_primitives");
     let path = std::env::temp_dir().join(format!("shovel-bench-{}.mcap", std::process::id()));
     let info = RunInfo {
@@ -173,7 +173,7 @@ fn record_ticks_10000(bencher: divan::Bencher) {
                 feedback: [0.8; 6],
                 joints: trajectory.joints[0],
                 joint_velocity: [0.01; 6],
-                phase: Some(sample.phase),
+                phase: Stage::Plan(sample.phase),
             });
         }
         recorder.finish().expect("finish")

@@ -7,7 +7,8 @@ use serde_json::Value;
 use shovel::compile::trajectory::Phase;
 use shovel::geometry::{self, Pose};
 use shovel::record::{
-    Channel, GridSnapshot, LIBRARY, Level, RecordError, Recorder, RecordingSummary, RunInfo, TickRecord,
+    Channel, GridSnapshot, LIBRARY, Level, RecordError, Recorder, RecordingSummary, RunInfo, Stage,
+    TickRecord,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -72,11 +73,11 @@ fn tick(k: u64) -> TickRecord {
         0.0,
     );
     let phase = match k * 5 / TICKS {
-        0 => Some(Phase::Penetrate),
-        1 => Some(Phase::Drag),
-        2 => Some(Phase::Scoop),
-        3 => Some(Phase::Lift),
-        _ => None,
+        0 => Stage::Plan(Phase::Penetrate),
+        1 => Stage::Plan(Phase::Drag),
+        2 => Stage::Plan(Phase::Scoop),
+        3 => Stage::Plan(Phase::Lift),
+        _ => Stage::Settle,
     };
     let f = (k as f64 * 0.01).sin() * 20.0;
     TickRecord {

@@ -7,8 +7,7 @@
 //! number (NaN, ±∞ — the guard keeps them out of commanded poses, but a sensor may report one)
 //! has no JSON form and is written as `null`, as serde_json does.
 
-use super::{GridSnapshot, Level};
-use crate::compile::trajectory::Phase;
+use super::{GridSnapshot, Level, Stage};
 use crate::geometry::Pose;
 use base64::Engine as _;
 use nalgebra::Vector6;
@@ -184,11 +183,10 @@ pub struct PhaseMessage {
 }
 
 impl PhaseMessage {
-    /// `None` (the plan has ended) is `settle`.
-    pub fn new(timestamp: Time, phase: Option<Phase>) -> PhaseMessage {
+    pub fn new(timestamp: Time, stage: Stage) -> PhaseMessage {
         PhaseMessage {
             timestamp,
-            phase: phase.map_or("settle", Phase::name),
+            phase: stage.name(),
         }
     }
 }
@@ -292,6 +290,7 @@ pub fn encode_heights(heights: &[f32], bytes: &mut Vec<u8>, out: &mut String) {
 mod tests {
     use super::super::schema::{json_schema, validate};
     use super::*;
+    use crate::compile::trajectory::Phase;
     use crate::geometry;
     use nalgebra::Vector3 as V3;
     use serde_json::{Value, json};
@@ -387,12 +386,12 @@ mod tests {
         );
         assert_eq!(value["velocity"], json!(qd));
 
-        for (phase, name) in Phase::ALL
-            .map(|p| (Some(p), p.name()))
+        for (stage, name) in Phase::ALL
+            .map(|p| (Stage::Plan(p), p.name()))
             .into_iter()
-            .chain([(None, "settle")])
+            .chain([(Stage::Settle, "settle"), (Stage::Approach, "approach")])
         {
-            let value = check("shovel.Phase", &PhaseMessage::new(t, phase));
+            let value = check("shovel.Phase", &PhaseMessage::new(t, stage));
             assert_eq!(value["phase"], name);
         }
     }

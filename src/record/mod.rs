@@ -75,8 +75,32 @@ pub struct TickRecord {
     pub joints: [f64; 6],
     /// Joint velocities (rad/s).
     pub joint_velocity: [f64; 6],
-    /// The plan's phase; `None` once the plan has ended (`settle`).
-    pub phase: Option<Phase>,
+    /// What the arm was doing: approaching the entry, a plan phase, or settling after the plan.
+    pub phase: Stage,
+}
+
+/// The `/phase` of a tick: the plan's phases, `settle` once the plan has ended, and `approach`
+/// for the robot's descent to the entry point that precedes a routine (SPEC §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    Approach,
+    Plan(Phase),
+    Settle,
+}
+
+impl Stage {
+    /// The plan's phase at a tick, `None` once the plan has ended.
+    pub fn of(phase: Option<Phase>) -> Stage {
+        phase.map_or(Stage::Settle, Stage::Plan)
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Approach => "approach",
+            Stage::Plan(phase) => phase.name(),
+            Stage::Settle => "settle",
+        }
+    }
 }
 
 /// What the run is: written into the metadata record `shovel`.
@@ -154,6 +178,8 @@ pub struct Recorder {
     items: Producer<Item>,
     /// `None` once finished (by [`Recorder::finish`] or by `Drop`).
     thread: Option<JoinHandle<Result<Written, RecordError>>>,
+    /// Added to every tick handed in: see [`Recorder::start_at`].
+    offset: u64,
 }
 
 impl Recorder {
@@ -177,6 +203,7 @@ impl Recorder {
             path: path.to_owned(),
             items,
             thread: Some(thread),
+            offset: 0,
         })
     }
 
@@ -184,18 +211,29 @@ impl Recorder {
     /// record is copied into a preallocated slot). When the ring is full it waits for room, so
     /// nothing is ever dropped.
     pub fn tick(&mut self, record: &TickRecord) {
-        self.push(Item::Tick(*record));
+        let mut record = *record;
+        record.tick += self.offset;
+        self.push(Item::Tick(record));
+    }
+
+    /// From now on, tick k is recorded at tick `offset + k` of the recording. On the robot the
+    /// recording starts with the descent to the entry point (SPEC §7); the routine's own tick 0
+    /// follows it, so the routine's loop numbers its ticks from 0 as in the simulator.
+    pub fn start_at(&mut self, offset: u64) {
+        self.offset = offset;
     }
 
     /// A `foxglove.Log` message on `/events` (name `shovel`) at tick `tick`'s time. The string
     /// is moved into the ring (no allocation here); keep it off the per-tick path all the same.
     pub fn event(&mut self, tick: u64, level: Level, message: String) {
+        let tick = tick + self.offset;
         self.push(Item::Event { tick, level, message });
     }
 
     /// A `foxglove.Grid` message on `/terrain` at tick `tick`'s time: frame `base`, one
     /// `float32` field `height`, the cells base64-encoded.
     pub fn terrain(&mut self, tick: u64, grid: GridSnapshot) {
+        let tick = tick + self.offset;
         self.push(Item::Terrain { tick, grid });
     }
 

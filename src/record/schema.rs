@@ -20,8 +20,9 @@ pub const NAMES: [&str; 8] = [
     "shovel.Phase",
 ];
 
-/// The phases `/phase` may carry: the plan's phases, then `settle` (after the plan has ended).
-pub const PHASES: [&str; 5] = ["penetrate", "drag", "scoop", "lift", "settle"];
+/// The phases `/phase` may carry: the plan's phases, `settle` (after the plan has ended) and
+/// `approach` (the robot's descent to the entry point before the routine).
+pub const PHASES: [&str; 6] = ["penetrate", "drag", "scoop", "lift", "settle", "approach"];
 
 /// Every schema, in [`NAMES`] order, with its name.
 pub fn all() -> [(&'static str, Value); 8] {
@@ -277,7 +278,7 @@ fn joints() -> Value {
 fn phase() -> Value {
     json!({
         "title": "shovel.Phase",
-        "description": "The plan phase at the tick; `settle` once the plan has ended",
+        "description": "The plan phase at the tick; `settle` once the plan has ended; `approach` during the robot's descent to the entry point",
         "type": "object",
         "properties": {
             "timestamp": time("time of the tick"),

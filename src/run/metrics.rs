@@ -10,8 +10,9 @@ pub struct TrialMetrics {
     pub terrain: String,
     pub controller: String,
     pub seed: u64,
-    /// In-situ (bank) volume the scoop holds at the end (cm³).
-    pub volume_cm3: f64,
+    /// In-situ (bank) volume the scoop holds at the end (cm³); `None` (JSON `null`) on the robot,
+    /// which cannot see into the scoop.
+    pub volume_cm3: Option<f64>,
     pub pstop: bool,
     /// 0–100.
     pub completion: f64,
@@ -78,9 +79,11 @@ impl Summary {
                 100.0 * stops as f64 / trials.len() as f64
             },
             completion: Spread::of(trials.iter().map(|t| t.completion)),
-            volume_cm3: Spread::of(trials.iter().map(|t| t.volume_cm3)),
+            volume_cm3: Spread::of(trials.iter().filter_map(|t| t.volume_cm3)),
             volume_pstop_zero_cm3: Spread::of(
-                trials.iter().map(|t| if t.pstop { 0.0 } else { t.volume_cm3 }),
+                trials
+                    .iter()
+                    .filter_map(|t| if t.pstop { Some(0.0) } else { t.volume_cm3 }),
             ),
             peak_force_n: Spread::of(trials.iter().map(|t| t.peak_force_n)),
             peak_torque_nm: Spread::of(trials.iter().map(|t| t.peak_torque_nm)),

@@ -13,7 +13,7 @@ use crate::compile::trajectory::{DT, Trajectory};
 use crate::control::guard::Trip;
 use crate::control::{Control, ControlState, SETTLE_TIMEOUT, arrived, plan_at};
 use crate::geometry::Pose;
-use crate::record::{Level, Recorder, TickRecord};
+use crate::record::{Level, Recorder, Stage, TickRecord};
 use crate::robot::ur5e::Joints;
 use nalgebra::Vector6;
 use progress::Progress;
@@ -131,7 +131,7 @@ pub fn run<B: Backend>(
             peak_torque = peak_torque.max(state.wrench.fixed_rows::<3>(3).norm());
             progress.update(trajectory, &state.pose.translation.vector);
             let (plan_now, plan_next) = plan_at(trajectory, index);
-            let phase = (index <= last).then(|| trajectory.samples[index].phase);
+            let phase = Stage::of((index <= last).then(|| trajectory.samples[index].phase));
             let mut record = TickRecord {
                 tick,
                 plan: *plan_now,

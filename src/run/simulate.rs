@@ -79,7 +79,7 @@ pub fn simulate_trial(
         terrain: terrain.name.clone(),
         controller: routine.controller.name.clone(),
         seed,
-        volume_cm3: backend.medium.held_volume() * 1e6,
+        volume_cm3: Some(backend.medium.held_volume() * 1e6),
         pstop: outcome.ending.is_pstop(),
         completion: outcome.completion,
         peak_force_n: outcome.peak_force,
