@@ -264,29 +264,7 @@ fn a_recording_has_every_channel_once_per_tick_and_reads_back() {
     );
     assert!(!summary.chunk_indexes.is_empty(), "chunked and indexed");
     assert!(summary.metadata_indexes.iter().any(|m| m.name == "shovel"));
-    python_reads(&path, ticks);
-}
-
-/// The official Python reader (installed by `.ci/run`) reads the same file.
-fn python_reads(path: &Path, ticks: usize) {
-    let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
-        assert!(
-            std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
-            "SHOVEL_REQUIRE_PEERS is set but SHOVEL_PYTHON is not"
-        );
-        eprintln!("skipped the Python mcap reader: set SHOVEL_PYTHON to a python with `mcap` (.ci/run does)");
-        return;
-    };
-    let out = Command::new(python)
-        .arg(support::repo().join("tests/peer/read_recording.py"))
-        .arg(path)
-        .output()
-        .expect("run python");
-    assert!(out.status.success(), "python reader: {}", text(&out.stderr));
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the reader prints JSON");
-    let tool = &report["channels"]["/tool"];
-    assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
-    assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
+    support::python_reads_recording(&path, ticks);
 }
 
 #[test]
@@ -370,5 +348,5 @@ fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
         .map(|m| text(&m.data))
         .find(|e| e.contains("interrupted"));
     assert!(last_event.is_some(), "an `interrupted` event");
-    python_reads(&path, ticks);
+    support::python_reads_recording(&path, ticks);
 }

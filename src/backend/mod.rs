@@ -1,9 +1,10 @@
 //! What the control loop drives (SPEC §3.3, §6, §7): one [`Backend`] trait — start, read state,
 //! command, stop — implemented by the built-in simulator ([`sim`]) and, through the same trait,
-//! by the UR5e over RTDE. The loop never knows which one it runs on.
+//! by the UR5e over RTDE ([`ur5e`]). The loop never knows which one it runs on.
 
 pub mod arm;
 pub mod sim;
+pub mod ur5e;
 
 use crate::geometry::Pose;
 use crate::robot::ur5e::Joints;

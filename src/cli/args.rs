@@ -74,6 +74,37 @@ pub enum Command {
         #[arg(long)]
         realtime: bool,
     },
+    /// Run a routine on a UR5e over RTDE (preflight first; refuses on failure).
+    Run {
+        file: PathBuf,
+        /// The robot controller's host name or address (or a `shovel emulate` address).
+        #[arg(long, value_name = "HOST")]
+        robot: String,
+        /// The routine to run (may be omitted when the file has one).
+        #[arg(long)]
+        routine: Option<String>,
+        /// Robot settings (TOML; defaults and every key documented in stdlib/robot.toml).
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Record the approach's descent and the routine to this MCAP file.
+        #[arg(long, value_name = "OUT.mcap")]
+        record: Option<PathBuf>,
+        /// The metrics as one JSON line instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// A virtual UR5e on loopback: RTDE, script and dashboard ports, backed by the simulator.
+    Emulate {
+        /// The address to serve on; tests running several emulators give each its own
+        /// 127.0.0.x (the ports are fixed, as on a robot).
+        #[arg(long, default_value = "127.0.0.1")]
+        bind: std::net::IpAddr,
+        /// The terrain in the emulated box: a stdlib terrain or an override.
+        #[arg(long, default_value = "pebbles")]
+        terrain: String,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

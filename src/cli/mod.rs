@@ -3,10 +3,14 @@
 
 pub mod args;
 mod check;
+mod emulate;
+mod interrupt;
 mod load;
 mod plan;
 pub mod render;
+mod run;
 mod sim;
+mod table;
 
 use args::{Cli, ColorChoice, Command};
 use std::io::IsTerminal;
@@ -68,5 +72,24 @@ pub fn run(cli: Cli) -> i32 {
             },
             output,
         ),
+        Command::Run {
+            file,
+            robot,
+            routine,
+            config,
+            record,
+            json,
+        } => run::run(
+            &run::Request {
+                file: &file,
+                robot: &robot,
+                routine: routine.as_deref(),
+                config: config.as_deref(),
+                record: record.as_deref(),
+                json,
+            },
+            output,
+        ),
+        Command::Emulate { bind, terrain, seed } => emulate::run(bind, &terrain, seed, output),
     }
 }

@@ -5,17 +5,15 @@
 //! Ctrl-C stops the trial, finalises the recording and exits 130.
 
 use super::render::render_text;
-use super::{Output, exit, load};
+use super::{Output, exit, interrupt, load, table};
 use crate::check::{controller::read_controller, terrain::read_terrain};
 use crate::pipeline;
 use crate::record::{Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
-use crate::run::metrics::{Spread, Summary, TrialMetrics};
+use crate::run::metrics::TrialMetrics;
 use crate::run::simulate::{Pace, simulate_trial};
 use std::path::Path;
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 
 pub struct Request<'a> {
     pub file: &'a Path,
@@ -52,22 +50,7 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
             return exit::USER;
         }
     };
-    let interrupt = Arc::new(AtomicBool::new(false));
-    // The first Ctrl-C asks the loop to stop (it finalises the recording); a second one, should
-    // anything hang, exits at once.
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        let registered = signal_hook::flag::register_conditional_shutdown(
-            signal,
-            exit::INTERRUPTED,
-            Arc::clone(&interrupt),
-        )
-        .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
-        if let Err(err) = registered {
-            eprintln!(
-                "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
-            );
-        }
-    }
+    let interrupt = interrupt::catch();
     let mut recorder = match request.record {
         Some(path) => {
             let info = RunInfo {
@@ -159,7 +142,7 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         eprintln!("interrupted: the simulated arm was stopped; the recording is complete");
     }
     if !request.json && !trials.is_empty() {
-        print!("{}", table(&trials, request));
+        print!("{}", table::metrics(&trials, &format!("from seed {}", request.seed)));
     }
     code
 }
@@ -170,56 +153,4 @@ fn describe(ending: &Ending) -> String {
         Ending::Failed { message, .. } => format!("{message}; the simulated arm was stopped"),
         other => format!("{other:?}"),
     }
-}
-
-/// The human table: one row per metric, mean ± sd over trials.
-fn table(trials: &[TrialMetrics], request: &Request<'_>) -> String {
-    let s = Summary::of(trials);
-    let first = &trials[0];
-    let spread = |x: Spread, unit: &str, digits: usize| {
-        if s.trials > 1 {
-            format!("{:.digits$} ± {:.digits$} {unit}", x.mean, x.sd)
-        } else {
-            format!("{:.digits$} {unit}", x.mean)
-        }
-    };
-    let stops = trials.iter().filter(|t| t.pstop).count();
-    let rows = [
-        (
-            "P-stop rate",
-            format!("{:.0} % ({stops} of {})", s.pstop_rate, s.trials),
-        ),
-        ("completion", spread(s.completion, "%", 1)),
-        ("volume", spread(s.volume_cm3, "cm³", 0)),
-        ("volume, P-stop = 0", spread(s.volume_pstop_zero_cm3, "cm³", 0)),
-        (
-            "peak force",
-            format!(
-                "{}  (max {:.1} N)",
-                spread(s.peak_force_n, "N", 1),
-                s.max_peak_force_n
-            ),
-        ),
-        ("peak torque", spread(s.peak_torque_nm, "N·m", 2)),
-        ("duration", spread(s.duration_s, "s", 2)),
-    ];
-    let interrupted = trials.iter().filter(|t| t.ending == "interrupted").count();
-    let mut out = format!(
-        "routine `{}` · terrain `{}` · controller `{}` · {} trial{} from seed {}{}\n",
-        first.routine,
-        first.terrain,
-        first.controller,
-        s.trials,
-        if s.trials == 1 { "" } else { "s" },
-        request.seed,
-        if interrupted > 0 {
-            " (the last one interrupted)"
-        } else {
-            ""
-        }
-    );
-    for (name, value) in rows {
-        out.push_str(&format!("  {name:<20} {value}\n"));
-    }
-    out
 }

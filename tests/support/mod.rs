@@ -65,3 +65,34 @@ pub fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Tool) {
     assert!(diags.is_empty(), "{diags:?}");
     (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
 }
+
+/// The official Python `mcap` reader (`tests/peer/read_recording.py`, installed by `.ci/run`)
+/// reads `path` and finds `ticks` messages on every per-tick channel. Skipped when
+/// `SHOVEL_PYTHON` is not set, unless `SHOVEL_REQUIRE_PEERS` says the peers must run.
+pub fn python_reads_recording(path: &Path, ticks: usize) {
+    let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
+        assert!(
+            std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
+            "SHOVEL_REQUIRE_PEERS is set but SHOVEL_PYTHON is not"
+        );
+        eprintln!("skipped the Python mcap reader: set SHOVEL_PYTHON to a python with `mcap` (.ci/run does)");
+        return;
+    };
+    let out = std::process::Command::new(python)
+        .arg(repo().join("tests/peer/read_recording.py"))
+        .arg(path)
+        .arg("--ticks")
+        .arg(ticks.to_string())
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "python reader: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the reader prints JSON");
+    let tool = &report["channels"]["/tool"];
+    assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
+    assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
+}

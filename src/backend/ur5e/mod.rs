@@ -1,0 +1,273 @@
+//! The UR5e over RTDE as a [`Backend`] (SPEC §7): each tick waits for the robot's own 500 Hz
+//! state package (no sleeping: the robot paces the loop), turns it into the loop's [`State`] —
+//! the scoop pose from the measured joints, the wrench per [`crate::robot::wrench`] — and
+//! answers with a joint target for shovel's servo program. The targets come from the same
+//! [`Arm`] model the simulator uses, so a command the arm cannot follow (out of reach, a branch
+//! switch, a joint limit or speed) is refused here, before it is sent.
+//!
+//! Besides the loop's four calls, the backend streams the approach (joint targets, with a
+//! callback per tick for the recording) and holds the arm at rest while the bias is measured.
+
+pub mod latency;
+pub mod link;
+pub mod script;
+
+use super::arm::{Arm, ArmError};
+use super::{Backend, Safety, State};
+use crate::geometry::Pose;
+use crate::robot::program::{Command, ProgramState};
+use crate::robot::ur5e::{self, Joints};
+use crate::robot::wrench::{BiasEstimator, WrenchFilter};
+use crate::routine::{Cell, Tool};
+use link::{Link, LinkError, RUNTIME_PLAYING, RobotState};
+use nalgebra::{Vector3, Vector6};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// How close the arm must be to the joints a routine starts from (rad).
+const AT_START: f64 = 1e-3;
+/// How long the program may take to stop after [`Command::Stop`].
+const STOP_WAIT: Duration = Duration::from_secs(2);
+/// How long the uploaded program may take to report READY.
+const READY_WAIT: Duration = Duration::from_secs(5);
+
+#[derive(Debug, Error)]
+pub enum Ur5eError {
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    #[error(transparent)]
+    Arm(#[from] ArmError),
+    #[error("the robot program is no longer running (runtime state {runtime}, program state {program}): stopped on the pendant, by the watchdog or by another client")]
+    ProgramStopped { runtime: u32, program: i32 },
+    #[error("the robot program did not report ready within {} s of the upload (runtime state {runtime}, program state {program}); the controller's log says: {log}", READY_WAIT.as_secs())]
+    NotReady { runtime: u32, program: i32, log: String },
+    #[error("the arm is {distance:.4} rad from the joints the routine starts from")]
+    NotAtStart { distance: f64 },
+    #[error("the robot program did not stop within {} s of the stop command", STOP_WAIT.as_secs())]
+    StopTimeout,
+    #[error("a protective stop during the approach")]
+    ProtectiveStop,
+    #[error("an emergency stop during the approach")]
+    EmergencyStop,
+    #[error("interrupted")]
+    Interrupted,
+}
+
+/// The robot, as the loop drives it.
+pub struct Ur5eBackend {
+    pub link: Link,
+    arm: Arm,
+    tool: Tool,
+    wrench: WrenchFilter,
+    /// The last joint target sent (what HOLD and STOP keep).
+    target: Joints,
+    tick: u64,
+}
+
+impl Ur5eBackend {
+    pub fn new(link: Link, tool: &Tool, cell: &Cell, wrench: WrenchFilter) -> Ur5eBackend {
+        Ur5eBackend {
+            link,
+            arm: Arm::new(tool, cell),
+            tool: tool.clone(),
+            wrench,
+            target: [0.0; 6],
+            tick: 0,
+        }
+    }
+
+    /// One state package, with the safety and program checks every motion tick needs.
+    fn receive_moving(&mut self) -> Result<RobotState, Ur5eError> {
+        let state = self.link.receive()?;
+        if state.emergency_stop() {
+            return Err(Ur5eError::EmergencyStop);
+        }
+        if state.protective_stop() {
+            return Err(Ur5eError::ProtectiveStop);
+        }
+        if !program_running(&state) {
+            return Err(Ur5eError::ProgramStopped {
+                runtime: state.runtime_state,
+                program: state.program_state,
+            });
+        }
+        Ok(state)
+    }
+
+    /// After the upload: answers every state package with HOLD (the watchdog is armed from the
+    /// program's first line) until the program reports READY.
+    pub fn wait_until_ready(&mut self) -> Result<RobotState, Ur5eError> {
+        let deadline = Instant::now() + READY_WAIT;
+        loop {
+            let state = self.link.receive()?;
+            self.target = state.q;
+            if state.protective_stop() {
+                return Err(Ur5eError::ProtectiveStop);
+            }
+            if state.emergency_stop() {
+                return Err(Ur5eError::EmergencyStop);
+            }
+            if program_running(&state) && state.program() == Some(ProgramState::Ready) {
+                return Ok(state);
+            }
+            if Instant::now() > deadline {
+                return Err(Ur5eError::NotReady {
+                    runtime: state.runtime_state,
+                    program: state.program_state,
+                    log: self.link.last_text().unwrap_or_else(|| "nothing".into()),
+                });
+            }
+            if program_running(&state) {
+                self.link.send(Command::Hold, &state.q)?;
+            }
+        }
+    }
+
+    /// Streams `targets`, one per state package; `each` sees every package, the wrench the
+    /// loop would use and the target answered to it (the approach's recording).
+    pub fn stream(
+        &mut self,
+        targets: &[Joints],
+        interrupt: &AtomicBool,
+        mut each: impl FnMut(&RobotState, &Vector6<f64>, &Joints),
+    ) -> Result<(), Ur5eError> {
+        for target in targets {
+            let state = self.receive_moving()?;
+            if interrupt.load(Ordering::Relaxed) {
+                return Err(Ur5eError::Interrupted);
+            }
+            let wrench = self.wrench_of(&state);
+            each(&state, &wrench, target);
+            self.link.send(Command::Servo, target)?;
+            self.target = *target;
+        }
+        Ok(())
+    }
+
+    /// Holds the last target for `ticks` periods; the last `bias_samples` of them (the arm at
+    /// rest) give the force/torque bias, which is then subtracted from every later reading.
+    pub fn hold_and_measure_bias(
+        &mut self,
+        ticks: usize,
+        bias_samples: usize,
+        interrupt: &AtomicBool,
+    ) -> Result<Vector6<f64>, Ur5eError> {
+        let mut estimator = BiasEstimator::new(bias_samples);
+        let first_sample = ticks.saturating_sub(bias_samples);
+        let target = self.target;
+        for k in 0..ticks.max(bias_samples) {
+            let state = self.receive_moving()?;
+            if interrupt.load(Ordering::Relaxed) {
+                return Err(Ur5eError::Interrupted);
+            }
+            if k >= first_sample {
+                let raw = Vector6::from(state.tcp_force);
+                estimator.add(&self.wrench.at_tcp(&raw, &self.lever_arm(&state.q)));
+            }
+            self.link.send(Command::Servo, &target)?;
+        }
+        let bias = estimator.bias().unwrap_or_else(Vector6::zeros);
+        self.wrench.set_bias(bias);
+        self.wrench.reset();
+        Ok(bias)
+    }
+
+    /// r = p_tcp − p_flange in base axes at joints `q`.
+    fn lever_arm(&self, q: &Joints) -> Vector3<f64> {
+        let flange = ur5e::forward(q);
+        let tcp = flange * self.tool.flange.inverse();
+        tcp.translation.vector - flange.translation.vector
+    }
+
+    /// The scoop pose at joints `q`.
+    pub fn scoop_pose(&self, q: &Joints) -> Pose {
+        ur5e::forward(q) * self.tool.flange.inverse()
+    }
+
+    /// The wrench the loop would use for this reading (bias and filter applied).
+    pub fn wrench_of(&mut self, state: &RobotState) -> Vector6<f64> {
+        let lever = self.lever_arm(&state.q);
+        self.wrench.apply(&Vector6::from(state.tcp_force), &lever)
+    }
+
+    /// The last joint target sent.
+    pub fn target(&self) -> Joints {
+        self.target
+    }
+
+    /// What is known of the arm: the last state package.
+    pub fn last_state(&self) -> Option<&RobotState> {
+        self.link.last()
+    }
+}
+
+fn program_running(state: &RobotState) -> bool {
+    state.runtime_state == RUNTIME_PLAYING
+        && matches!(
+            state.program(),
+            Some(ProgramState::Ready | ProgramState::Servoing)
+        )
+}
+
+impl Backend for Ur5eBackend {
+    type Error = Ur5eError;
+
+    /// The approach has brought the arm to `joints`; the loop starts from there.
+    fn start(&mut self, _pose: &Pose, joints: &Joints) -> Result<(), Ur5eError> {
+        let at = self.link.last().map_or(self.target, |s| s.q);
+        let distance = ur5e::joint_distance(&at, joints);
+        if distance > AT_START {
+            return Err(Ur5eError::NotAtStart { distance });
+        }
+        self.arm.place(joints);
+        self.target = *joints;
+        self.tick = 0;
+        Ok(())
+    }
+
+    fn read(&mut self, state: &mut State) -> Result<(), Ur5eError> {
+        let robot = self.link.receive()?;
+        state.joints = robot.q;
+        state.joint_velocity = robot.qd;
+        state.pose = self.scoop_pose(&robot.q);
+        state.wrench = self.wrench_of(&robot);
+        state.safety = if robot.emergency_stop() {
+            Safety::EmergencyStop
+        } else if robot.protective_stop() {
+            Safety::ProtectiveStop
+        } else if !program_running(&robot) {
+            return Err(Ur5eError::ProgramStopped {
+                runtime: robot.runtime_state,
+                program: robot.program_state,
+            });
+        } else {
+            Safety::Normal
+        };
+        Ok(())
+    }
+
+    fn command(&mut self, pose: &Pose) -> Result<(), Ur5eError> {
+        self.tick += 1;
+        self.arm.follow(pose, self.tick)?;
+        self.target = self.arm.joints;
+        self.link.send(Command::Servo, &self.target)?;
+        Ok(())
+    }
+
+    /// Sends STOP (the program decelerates with `stopj` and ends) and waits until it has.
+    fn stop(&mut self) -> Result<(), Ur5eError> {
+        let deadline = Instant::now() + STOP_WAIT;
+        loop {
+            let target = self.target;
+            self.link.send(Command::Stop, &target)?;
+            let state = self.link.receive()?;
+            if !program_running(&state) || state.program() == Some(ProgramState::Stopped) {
+                return Ok(());
+            }
+            if Instant::now() > deadline {
+                return Err(Ur5eError::StopTimeout);
+            }
+        }
+    }
+}

@@ -1,0 +1,417 @@
+//! One routine on the robot (SPEC §7), end to end: connect (RTDE setup only), read and report the
+//! robot's state and refuse anything abnormal, preflight from the robot's current joints (the
+//! routine and its approach) — and only then upload the servo program, make the approach
+//! (joint move to the hover pose, the bias measured there at rest, the slow descent, recorded),
+//! run the same loop as the simulator ([`super::run`]) and stop the arm. Every way out stops the
+//! arm and finalises the recording; errors say what is known of the arm.
+
+use super::metrics::TrialMetrics;
+use super::simulate::ending_name;
+use super::{Outcome, run};
+use crate::backend::ur5e::latency::LatencySummary;
+use crate::backend::ur5e::link::{
+    Link, LinkError, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, RobotState, SAFETY_MODE_NORMAL,
+};
+use crate::backend::ur5e::script::{UploadError, upload};
+use crate::backend::ur5e::{Ur5eBackend, Ur5eError};
+use crate::compile::trajectory::DT;
+use crate::control::Control;
+use crate::diag::Diagnostic;
+use crate::pipeline;
+use crate::record::{Level, RecordError, Recorder, RunInfo, Stage, TickRecord};
+use crate::robot::approach::{self, ApproachError, ApproachSettings};
+use crate::robot::config::RobotConfig;
+use crate::robot::program::program;
+use crate::robot::wrench::WrenchFilter;
+use crate::routine::Routine;
+use nalgebra::Vector6;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use thiserror::Error;
+
+/// Everything a robot run needs.
+pub struct RobotRequest<'a> {
+    pub routine: &'a Routine,
+    /// Host name or address of the controller.
+    pub host: &'a str,
+    pub config: &'a RobotConfig,
+    /// Where to record, and what the recording's metadata says.
+    pub record: Option<(&'a Path, RunInfo)>,
+    pub interrupt: &'a AtomicBool,
+}
+
+/// A routine that ran (to its end or to a stop the loop handled).
+#[derive(Debug, Clone)]
+pub struct RobotTrial {
+    pub metrics: TrialMetrics,
+    pub outcome: Outcome,
+    pub latency: LatencySummary,
+    /// The force/torque bias measured at the hover pose (subtracted from every reading).
+    pub bias: Vector6<f64>,
+    /// The robot's state when it was read before anything moved.
+    pub robot: RobotReport,
+    /// The last state package: what is known of the arm at the end.
+    pub last_state: Option<RobotState>,
+    /// The same, in words.
+    pub arm: String,
+}
+
+/// What the robot said about itself before the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotReport {
+    pub version: String,
+    pub robot_mode: i32,
+    pub safety_mode: i32,
+    pub runtime_state: u32,
+    pub speed_fraction: f64,
+    pub joints: [f64; 6],
+}
+
+impl std::fmt::Display for RobotReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "controller {}, robot mode {}, safety mode {}, program {}, speed slider {:.0} %",
+            self.version,
+            robot_mode_name(self.robot_mode),
+            safety_mode_name(self.safety_mode),
+            runtime_name(self.runtime_state),
+            self.speed_fraction * 100.0
+        )
+    }
+}
+
+#[derive(Debug, Error)]
+pub enum RobotError {
+    #[error("cannot resolve the robot's address `{host}`: {reason}")]
+    Address { host: String, reason: String },
+    #[error("{0}; nothing was sent, the arm did not move")]
+    Connect(LinkError),
+    #[error("the robot is not ready ({report}): {reason}; nothing was sent, the arm did not move")]
+    NotReady { report: RobotReport, reason: String },
+    /// Preflight refused the routine (rendered as a diagnostic at the routine).
+    #[error("preflight refused the routine")]
+    Preflight(Box<Diagnostic>),
+    #[error("preflight refuses the approach to routine `{routine}`: {source}; the arm did not move")]
+    Approach { routine: String, source: ApproachError },
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    #[error("{0}; the arm did not move")]
+    Upload(UploadError),
+    /// Something failed once the program ran; the arm was stopped (as far as the link allowed).
+    #[error("{during}: {error}; {arm}")]
+    Motion {
+        during: &'static str,
+        error: Ur5eError,
+        arm: String,
+        latency: Option<LatencySummary>,
+    },
+}
+
+impl RobotError {
+    /// Ctrl-C during the approach.
+    pub fn interrupted(&self) -> bool {
+        matches!(
+            self,
+            RobotError::Motion {
+                error: Ur5eError::Interrupted,
+                ..
+            }
+        )
+    }
+}
+
+/// Runs the routine on the robot at `request.host`.
+pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError> {
+    let config = request.config;
+    let routine = request.routine;
+    let rtde = resolve(request.host, config.ports.rtde)?;
+    let mut link = Link::connect(rtde, config.link.connect_timeout(), config.link.timeout())
+        .map_err(RobotError::Connect)?;
+    let first = link.receive().map_err(RobotError::Connect)?;
+    let report = RobotReport {
+        version: link.version.to_string(),
+        robot_mode: first.robot_mode,
+        safety_mode: first.safety_mode,
+        runtime_state: first.runtime_state,
+        speed_fraction: first.speed_fraction,
+        joints: first.q,
+    };
+    if let Some(reason) = abnormal(&first) {
+        return Err(RobotError::NotReady { report, reason });
+    }
+
+    // Preflight: the routine from the robot's own joints, then the approach to its entry.
+    let (trajectory, _) =
+        pipeline::compile_and_preflight(routine, &first.q).map_err(|d| RobotError::Preflight(Box::new(d)))?;
+    let (Some(entry), Some(entry_joints)) = (trajectory.samples.first(), trajectory.joints.first()) else {
+        return Err(RobotError::Approach {
+            routine: routine.name.clone(),
+            source: ApproachError::Settings("the routine has no samples".into()),
+        });
+    };
+    let settings = ApproachSettings {
+        hover_height_m: config.approach.hover_height_m,
+        joint_speed_rad_s: config.approach.joint_speed_rad_s,
+        descent_speed_m_s: config.approach.descent_speed_m_s,
+    };
+    let approach = approach::plan(&first.q, &entry.pose, entry_joints, &routine.tool, &routine.cell, &settings)
+        .map_err(|source| RobotError::Approach {
+            routine: routine.name.clone(),
+            source,
+        })?;
+
+    let mut recorder = match &request.record {
+        Some((path, info)) => Some(Recorder::create(path, info)?),
+        None => None,
+    };
+    if let Some(r) = recorder.as_mut() {
+        r.event(0, Level::Info, format!("robot at {}: {report}", request.host));
+    }
+    let script = resolve(request.host, config.ports.script)?;
+    upload(script, &program(&config.servo), config.link.connect_timeout()).map_err(RobotError::Upload)?;
+
+    let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
+    let mut backend = Ur5eBackend::new(link, &routine.tool, &routine.cell, wrench);
+    let bias = match approach_entry(&mut backend, &approach, config, recorder.as_mut(), request.interrupt) {
+        Ok(bias) => bias,
+        Err((during, error)) => {
+            let stopped = backend_stop(&mut backend);
+            let latency = Some(backend.link.latency.summary());
+            let arm = arm_state(&backend, &stopped);
+            if let Some(mut r) = recorder {
+                r.event(0, Level::Error, format!("{during}: {error}; {arm}"));
+                r.finish()?;
+            }
+            return Err(RobotError::Motion {
+                during,
+                error,
+                arm,
+                latency,
+            });
+        }
+    };
+
+    let control = Control::new(&routine.controller, &routine.cell);
+    let outcome = run(
+        &mut backend,
+        &trajectory,
+        &control,
+        entry_joints,
+        recorder.as_mut(),
+        request.interrupt,
+    );
+    let latency = backend.link.latency.summary();
+    let metrics = TrialMetrics {
+        routine: routine.name.clone(),
+        terrain: "robot".into(),
+        controller: routine.controller.name.clone(),
+        seed: 0,
+        volume_cm3: None,
+        pstop: outcome.ending.is_pstop(),
+        completion: outcome.completion,
+        peak_force_n: outcome.peak_force,
+        peak_torque_nm: outcome.peak_torque,
+        duration_s: outcome.duration(),
+        ending: ending_name(&outcome.ending),
+    };
+    if let Some(mut r) = recorder {
+        r.event(outcome.ticks, Level::Info, format!("latency {latency}"));
+        let line = serde_json::to_string(&metrics).unwrap_or_else(|e| format!("metrics unavailable: {e}"));
+        r.event(outcome.ticks, Level::Info, format!("metrics {line}"));
+        r.finish()?;
+    }
+    Ok(RobotTrial {
+        metrics,
+        outcome,
+        latency,
+        bias,
+        robot: report,
+        last_state: backend.last_state().copied(),
+        arm: known_state(&backend),
+    })
+}
+
+/// The program's start, the joint move, the hold with the bias, the recorded descent and a
+/// short hold at the entry. Returns the bias.
+fn approach_entry(
+    backend: &mut Ur5eBackend,
+    approach: &approach::Approach,
+    config: &RobotConfig,
+    mut recorder: Option<&mut Recorder>,
+    interrupt: &AtomicBool,
+) -> Result<Vector6<f64>, (&'static str, Ur5eError)> {
+    let settle_ticks = (config.approach.settle_s / DT).round() as usize;
+    backend
+        .wait_until_ready()
+        .map_err(|e| ("starting the robot program", e))?;
+    backend
+        .stream(&approach.joint_move, interrupt, |_, _, _| {})
+        .map_err(|e| ("the joint move to the hover pose", e))?;
+    let bias = backend
+        .hold_and_measure_bias(settle_ticks, config.wrench.bias_samples as usize, interrupt)
+        .map_err(|e| ("measuring the force/torque bias at the hover pose", e))?;
+    if let Some(r) = recorder.as_deref_mut() {
+        r.event(
+            0,
+            Level::Info,
+            format!(
+                "bias at the hover pose: force ({:.2}, {:.2}, {:.2}) N, torque ({:.3}, {:.3}, {:.3}) N·m",
+                bias[0], bias[1], bias[2], bias[3], bias[4], bias[5]
+            ),
+        );
+    }
+    let targets: Vec<_> = approach.descent.iter().map(|(_, q)| *q).collect();
+    let mut tick = 0u64;
+    let poses = &approach.descent;
+    let mut scoop_poses = Vec::with_capacity(poses.len());
+    backend
+        .stream(&targets, interrupt, |state, wrench, _| {
+            scoop_poses.push((state.q, state.qd, *wrench));
+        })
+        .map_err(|e| ("the descent to the entry point", e))?;
+    if let Some(r) = recorder.as_deref_mut() {
+        for ((pose, _), (q, qd, wrench)) in poses.iter().zip(&scoop_poses) {
+            r.tick(&TickRecord {
+                tick,
+                plan: *pose,
+                attractor: *pose,
+                tool: backend.scoop_pose(q),
+                wrench: *wrench,
+                feedforward: [1.0; 6],
+                feedback: [1.0; 6],
+                joints: *q,
+                joint_velocity: *qd,
+                phase: Stage::Approach,
+            });
+            tick += 1;
+        }
+        r.start_at(tick);
+    }
+    let hold = vec![backend.target(); settle_ticks.max(1)];
+    backend
+        .stream(&hold, interrupt, |_, _, _| {})
+        .map_err(|e| ("settling at the entry point", e))?;
+    Ok(bias)
+}
+
+fn backend_stop(backend: &mut Ur5eBackend) -> Result<(), Ur5eError> {
+    use crate::backend::Backend;
+    backend.stop()
+}
+
+/// What is known of the arm after a failure, for the message.
+fn arm_state(backend: &Ur5eBackend, stopped: &Result<(), Ur5eError>) -> String {
+    let known = known_state(backend);
+    match stopped {
+        Ok(()) => format!("the arm was stopped; {known}"),
+        Err(error) => format!(
+            "stopping the arm failed ({error}): the robot program's watchdog stops the arm when commands stop arriving; {known}"
+        ),
+    }
+}
+
+/// The last state package, in words.
+fn known_state(backend: &Ur5eBackend) -> String {
+    match backend.last_state() {
+        Some(state) => {
+            let p = backend.scoop_pose(&state.q).translation.vector;
+            format!(
+                "last known state: joints [{}] rad, scoop edge at ({:.3}, {:.3}, {:.3}) m, safety mode {}, program {}",
+                state.q.map(|q| format!("{q:.4}")).join(", "),
+                p.x,
+                p.y,
+                p.z,
+                safety_mode_name(state.safety_mode),
+                runtime_name(state.runtime_state)
+            )
+        }
+        None => "no state was received".into(),
+    }
+}
+
+fn resolve(host: &str, port: u16) -> Result<SocketAddr, RobotError> {
+    let failed = |reason: String| RobotError::Address {
+        host: host.to_owned(),
+        reason,
+    };
+    (host, port)
+        .to_socket_addrs()
+        .map_err(|e| failed(e.to_string()))?
+        .next()
+        .ok_or_else(|| failed("no address".into()))
+}
+
+/// Why the robot may not start a routine, if anything.
+fn abnormal(state: &RobotState) -> Option<String> {
+    if state.robot_mode != ROBOT_MODE_RUNNING {
+        return Some(format!(
+            "robot mode is {}, not RUNNING: power on and release the brakes",
+            robot_mode_name(state.robot_mode)
+        ));
+    }
+    if state.emergency_stop() || state.protective_stop() || state.safety_mode != SAFETY_MODE_NORMAL {
+        return Some(format!(
+            "safety mode is {}: clear the stop on the pendant or the dashboard after inspecting its cause",
+            safety_mode_name(state.safety_mode)
+        ));
+    }
+    if state.runtime_state == RUNTIME_PLAYING {
+        return Some("a program is already running on the controller: stop it first".into());
+    }
+    if (state.speed_fraction - 1.0).abs() > 1e-3 {
+        return Some(format!(
+            "the speed slider is at {:.0} %; the servo program's timing needs 100 %",
+            state.speed_fraction * 100.0
+        ));
+    }
+    None
+}
+
+pub fn robot_mode_name(mode: i32) -> &'static str {
+    match mode {
+        -1 => "NO_CONTROLLER",
+        0 => "DISCONNECTED",
+        1 => "CONFIRM_SAFETY",
+        2 => "BOOTING",
+        3 => "POWER_OFF",
+        4 => "POWER_ON",
+        5 => "IDLE",
+        6 => "BACKDRIVE",
+        7 => "RUNNING",
+        8 => "UPDATING_FIRMWARE",
+        _ => "UNKNOWN",
+    }
+}
+
+pub fn safety_mode_name(mode: i32) -> &'static str {
+    match mode {
+        1 => "NORMAL",
+        2 => "REDUCED",
+        3 => "PROTECTIVE_STOP",
+        4 => "RECOVERY",
+        5 => "SAFEGUARD_STOP",
+        6 => "SYSTEM_EMERGENCY_STOP",
+        7 => "ROBOT_EMERGENCY_STOP",
+        8 => "VIOLATION",
+        9 => "FAULT",
+        10 => "VALIDATE_JOINT_ID",
+        11 => "UNDEFINED",
+        12 => "AUTOMATIC_MODE_SAFEGUARD_STOP",
+        13 => "SYSTEM_THREE_POSITION_ENABLING_STOP",
+        _ => "UNKNOWN",
+    }
+}
+
+pub fn runtime_name(state: u32) -> &'static str {
+    match state {
+        0 => "STOPPING",
+        1 => "STOPPED",
+        2 => "PLAYING",
+        3 => "PAUSING",
+        4 => "PAUSED",
+        5 => "RESUMING",
+        _ => "UNKNOWN",
+    }
+}

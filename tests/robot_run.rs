@@ -1,0 +1,339 @@
+//! `shovel run` against the virtual UR5e (SPEC §7), over real loopback sockets: the emulator
+//! runs in-process (so the tests can read its arm) or as its own `shovel emulate` process (so a
+//! test can kill it), each test on its own 127.0.0.x since the ports are fixed as on a robot.
+//! What is checked is the robot path's contract: the same routine gives the simulator's metrics
+//! through RTDE; every failure path — a P-stop, the client killed, the emulator killed, Ctrl-C,
+//! a routine preflight refuses, bad settings — ends with the right exit code, a stopped arm and
+//! a complete recording (or, when refused, no motion and no recording).
+
+mod support;
+
+use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions};
+use shovel::robot::preflight::HOME;
+use shovel::run::simulate::{Pace, simulate_trial};
+use std::collections::BTreeMap;
+use std::net::{IpAddr, Ipv4Addr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+const ABLATION: &str = "scripts/paper/ablation.dig";
+const FAST: &str = "tests/fixtures/robot/fast.toml";
+/// The program's watchdog at the default 50 Hz, plus one 2 ms cycle for the check itself.
+const WATCHDOG_PERIOD_S: f64 = 1.0 / 50.0 + 0.002;
+
+fn loopback(last: u8) -> IpAddr {
+    IpAddr::V4(Ipv4Addr::new(127, 0, 0, last))
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shovel-robot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(name);
+    let _ = std::fs::remove_file(&path);
+    path
+}
+
+fn emulator(ip: IpAddr, terrain: &str, seed: u64) -> EmulatorHandle {
+    let mut options = EmulatorOptions::lab(ip).expect("the stdlib lab cell and scoop");
+    options.terrain = Some(shovel::check::terrain::stdlib_terrain(terrain).expect("a stdlib terrain"));
+    options.seed = seed;
+    Emulator::start(options).unwrap_or_else(|e| panic!("starting the emulator on {ip}: {e}"))
+}
+
+/// `shovel run FILE --robot IP --routine R --config fast.toml --json [--record PATH]`.
+fn run_command(ip: IpAddr, file: &str, routine: &str, record: Option<&Path>) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_shovel"));
+    command
+        .args(["run", file, "--robot", &ip.to_string(), "--routine", routine])
+        .args(["--config", FAST, "--json"])
+        .current_dir(support::repo())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    if let Some(path) = record {
+        command.arg("--record").arg(path);
+    }
+    command
+}
+
+fn metrics(out: &Output) -> serde_json::Value {
+    let stdout = text(&out.stdout);
+    let line = stdout.lines().last().unwrap_or_else(|| {
+        panic!(
+            "no metrics line; stderr:\n{}",
+            text(&out.stderr)
+        )
+    });
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
+}
+
+/// Polls `done` every 10 ms until it holds or `limit` passes.
+fn wait_for(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
+    let until = Instant::now() + limit;
+    while Instant::now() < until {
+        if done() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    done()
+}
+
+fn signal(child: &Child, name: &str) {
+    let sent = Command::new("kill")
+        .args([name, &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+}
+
+/// Message counts per topic and the `/phase` values in order, read with the mcap crate; the
+/// official Python reader checks the same file when `.ci/run` provides it.
+fn read_back(path: &Path) -> (BTreeMap<String, usize>, Vec<String>, Vec<String>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    mcap::Summary::read(&bytes)
+        .expect("a summary section")
+        .expect("the recording was finalised");
+    let mut counts = BTreeMap::new();
+    let mut phases = Vec::new();
+    let mut events = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let message = message.expect("a readable message");
+        *counts.entry(message.channel.topic.clone()).or_insert(0) += 1;
+        let body: serde_json::Value = serde_json::from_slice(&message.data).expect("JSON");
+        match message.channel.topic.as_str() {
+            "/phase" => phases.push(body["phase"].as_str().unwrap_or("").to_owned()),
+            "/events" => events.push(body["message"].as_str().unwrap_or("").to_owned()),
+            _ => {}
+        }
+    }
+    support::python_reads_recording(path, counts.get("/tool").copied().unwrap_or(0));
+    (counts, phases, events)
+}
+
+#[test]
+fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_descent() {
+    let ip = loopback(41);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("emulated.mcap");
+    let out = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .output()
+        .expect("run shovel");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let robot = metrics(&out);
+
+    let routine = support::routine(&support::repo().join(ABLATION), "raic_pds");
+    let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
+    let terrain = shovel::check::terrain::stdlib_terrain("pebbles").expect("pebbles");
+    let sim = simulate_trial(&routine, &trajectory, &terrain, 0, Pace::Fast, None, &AtomicBool::new(false))
+        .expect("simulates")
+        .metrics;
+
+    // The same routine on the same terrain: both complete; the emulated arm's servo lag (τ =
+    // 0.1 s with velocity feed-forward) and the approach's settling change the cut a little.
+    assert_eq!(robot["pstop"], false, "{robot}");
+    assert_eq!(robot["completion"].as_f64(), Some(100.0), "{robot}");
+    assert!(!sim.pstop && sim.completion == 100.0, "{sim:?}");
+    let peak = robot["peak_force_n"].as_f64().expect("peak force");
+    assert!(
+        (peak - sim.peak_force_n).abs() <= 0.15 * sim.peak_force_n,
+        "peak force {peak:.1} N through RTDE vs {:.1} N in the simulator",
+        sim.peak_force_n
+    );
+    let duration = robot["duration_s"].as_f64().expect("duration");
+    assert!(
+        (duration - sim.duration_s).abs() <= 0.25,
+        "{duration} s vs {} s",
+        sim.duration_s
+    );
+    // The robot cannot see into the scoop; the emulator can, and holds about what the sim does.
+    assert!(robot["volume_cm3"].is_null(), "{robot}");
+    let held_cm3 = handle.status().held_volume_m3 * 1e6;
+    let sim_volume = sim.volume_cm3.expect("the simulator measures volume");
+    assert!(
+        (held_cm3 - sim_volume).abs() <= 0.15 * sim_volume,
+        "{held_cm3:.0} cm³ emulated vs {sim_volume:.0} cm³ simulated"
+    );
+
+    let (counts, phases, events) = read_back(&path);
+    assert_eq!(phases.first().map(String::as_str), Some("approach"));
+    let routine_start = phases.iter().position(|p| p != "approach").expect("the routine follows");
+    assert_eq!(phases[routine_start], "penetrate");
+    assert!(phases[routine_start..].iter().all(|p| p != "approach"));
+    assert!(!counts.contains_key("/terrain") || counts["/terrain"] == 0, "{counts:?}");
+    for wanted in ["robot at", "bias at the hover pose", "latency", "metrics"] {
+        assert!(events.iter().any(|e| e.contains(wanted)), "no `{wanted}` event: {events:?}");
+    }
+    handle.shutdown();
+}
+
+#[test]
+fn a_protective_stop_mid_routine_exits_3_with_a_complete_recording() {
+    let ip = loopback(42);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("pstop.mcap");
+    // Standard impedance on pebbles P-stops in every simulated trial (README results matrix).
+    let out = run_command(ip, ABLATION, "impedance_pds", Some(&path))
+        .output()
+        .expect("run shovel");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("protective stop"), "{stderr}");
+    assert!(stderr.contains("last known state"), "{stderr}");
+    let robot = metrics(&out);
+    assert_eq!(robot["pstop"], true, "{robot}");
+    let completion = robot["completion"].as_f64().expect("completion");
+    assert!((5.0..95.0).contains(&completion), "stopped mid-routine: {completion} %");
+    let status = handle.status();
+    assert!(
+        format!("{:?}", status.safety).contains("Protective"),
+        "{status:?}"
+    );
+    let (_, phases, events) = read_back(&path);
+    assert!(phases.iter().any(|p| p == "penetrate"), "the routine was recorded");
+    assert!(events.iter().any(|e| e.contains("metrics")), "{events:?}");
+    handle.shutdown();
+}
+
+#[test]
+fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
+    let ip = loopback(43);
+    let handle = emulator(ip, "pebbles", 0);
+    let mut child = run_command(ip, ABLATION, "raic_pds", None)
+        .spawn()
+        .expect("start shovel");
+    // Mid-routine: the approach takes about 5 s with the fast settings; kill in the drag.
+    assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
+    std::thread::sleep(Duration::from_secs(7));
+    assert!(
+        child.try_wait().expect("poll").is_none(),
+        "shovel ended before it could be killed"
+    );
+    child.kill().expect("kill -9");
+    child.wait().expect("reap");
+    assert!(
+        wait_for(Duration::from_secs(3), || handle.status().rested_at_s.is_some()),
+        "the emulated arm came to rest: {:?}",
+        handle.status()
+    );
+    let status = handle.status();
+    let last_input = status.last_input_write_s.expect("inputs were received");
+    let fired = status.watchdog_fired_s.expect("the watchdog fired");
+    assert!(
+        fired - last_input <= WATCHDOG_PERIOD_S,
+        "the watchdog fired {:.1} ms after the last command (period {:.0} ms)",
+        (fired - last_input) * 1e3,
+        WATCHDOG_PERIOD_S * 1e3
+    );
+    assert!(status.joint_velocity.iter().all(|v| v.abs() < 1e-9), "{status:?}");
+    handle.shutdown();
+}
+
+#[cfg(unix)]
+#[test]
+fn the_emulator_killed_mid_routine_makes_run_exit_3_with_a_complete_recording() {
+    let ip = loopback(44);
+    let mut emulate = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(["emulate", "--bind", &ip.to_string(), "--terrain", "pebbles"])
+        .current_dir(support::repo())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shovel emulate");
+    assert!(
+        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999)).is_ok()),
+        "the emulator serves its dashboard"
+    );
+    let path = temp("lost-link.mcap");
+    let run = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .spawn()
+        .expect("start shovel run");
+    std::thread::sleep(Duration::from_secs(8));
+    emulate.kill().expect("kill -9 the emulator");
+    emulate.wait().expect("reap");
+    let started = Instant::now();
+    let out = run.wait_with_output().expect("wait");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(started.elapsed() < Duration::from_secs(5), "run noticed the lost link");
+    assert!(stderr.contains("last known state"), "{stderr}");
+    assert!(stderr.contains("watchdog"), "{stderr}");
+    let (_, phases, events) = read_back(&path);
+    assert!(phases.iter().any(|p| p == "penetrate"), "{phases:?}");
+    assert!(events.iter().any(|e| e.contains("metrics")), "{events:?}");
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_mid_routine_stops_the_arm_and_finalises_the_recording() {
+    let ip = loopback(45);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("interrupted.mcap");
+    let child = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .spawn()
+        .expect("start shovel");
+    assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
+    std::thread::sleep(Duration::from_secs(7));
+    signal(&child, "-INT");
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    let status = handle.status();
+    assert!(
+        status.watchdog_fired_s.is_none(),
+        "shovel stopped the program itself, before the watchdog: {status:?}"
+    );
+    assert!(
+        wait_for(Duration::from_secs(3), || handle.status().rested_at_s.is_some()),
+        "{:?}",
+        handle.status()
+    );
+    let (_, _, events) = read_back(&path);
+    assert!(events.iter().any(|e| e.contains("interrupted")), "{events:?}");
+    handle.shutdown();
+}
+
+#[test]
+fn a_routine_preflight_refuses_exits_1_and_the_arm_never_moves() {
+    let ip = loopback(46);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("refused.mcap");
+    let out = run_command(ip, "tests/fixtures/robot/unreachable.dig", "out_of_reach", Some(&path))
+        .output()
+        .expect("run shovel");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("preflight refuses routine `out_of_reach`"), "{stderr}");
+    assert!(stderr.contains("unreachable.dig:11:9"), "names the routine: {stderr}");
+    assert!(stderr.contains("did not move"), "{stderr}");
+    std::thread::sleep(Duration::from_millis(100));
+    let status = handle.status();
+    assert!(!status.moved, "{status:?}");
+    assert!(status.last_input_write_s.is_none(), "no command was sent: {status:?}");
+    assert!(
+        format!("{:?}", status.runtime_state).contains("Stopped"),
+        "no program was started: {status:?}"
+    );
+    assert!(!path.exists(), "a refused routine writes no recording");
+    handle.shutdown();
+}
+
+#[test]
+fn bad_robot_settings_are_refused_with_file_line_and_column_before_connecting() {
+    let config = temp("bad.toml");
+    std::fs::write(&config, "[servo]\ngain = 5000.0\n").expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(["run", ABLATION, "--routine", "raic_pds", "--robot", "127.0.0.47", "--config"])
+        .arg(&config)
+        .current_dir(support::repo())
+        .output()
+        .expect("run shovel");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("bad.toml:2:"), "{stderr}");
+    assert!(stderr.contains("gain"), "{stderr}");
+}
