@@ -1,5 +1,10 @@
-//! The robot model: UR5e kinematics and limits ([`ur5e`]) and the preflight that proves a
-//! trajectory safe for the arm before anything moves ([`preflight`]).
+//! The robot: UR5e kinematics and limits ([`ur5e`]), the preflight that proves a trajectory safe
+//! for the arm before anything moves ([`preflight`]), the settings file ([`config`]), the
+//! URScript program shovel uploads ([`program`]) and the wrench pipeline that turns what the
+//! controller measures into the loop's `f` ([`wrench`]).
 
+pub mod config;
 pub mod preflight;
+pub mod program;
 pub mod ur5e;
+pub mod wrench;
