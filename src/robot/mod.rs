@@ -1,7 +1,12 @@
-//! The robot model: UR5e kinematics and limits ([`ur5e`]), the preflight that proves a
-//! trajectory safe for the arm before anything moves ([`preflight`]), and the approach that
-//! brings the arm to a routine's entry point ([`approach`]).
+//! The robot: UR5e kinematics and limits ([`ur5e`]), the preflight that proves a trajectory safe
+//! for the arm before anything moves ([`preflight`]), the approach that brings the arm to a
+//! routine's entry point ([`approach`]), the settings file ([`config`]), the URScript program
+//! shovel uploads ([`program`]) and the wrench pipeline that turns what the controller measures
+//! into the loop's `f` ([`wrench`]).
 
 pub mod approach;
+pub mod config;
 pub mod preflight;
+pub mod program;
 pub mod ur5e;
+pub mod wrench;
