@@ -10,6 +10,9 @@
 //! - **preflight** ([`robot::preflight::preflight`]): IK on one continuous branch, joint and
 //!   speed limits, the workspace box — before anything moves.
 //!
+//! - **robot link** ([`rtde::RtdeClient`]): the RTDE protocol to the UR controller, a sans-io
+//!   codec ([`rtde::codec`]) under a blocking client.
+//!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
 pub mod backend;
@@ -24,6 +27,7 @@ pub mod pipeline;
 pub mod record;
 pub mod robot;
 pub mod routine;
+pub mod rtde;
 pub mod run;
 pub mod source;
 pub mod terrain;
