@@ -118,7 +118,8 @@ impl Ur5eBackend {
                     log: self.link.last_text().unwrap_or_else(|| "nothing".into()),
                 });
             }
-            if program_running(&state) {
+            // The program arms its watchdog on its first line: answer every cycle it runs.
+            if state.runtime_state == RUNTIME_PLAYING {
                 self.link.send(Command::Hold, &state.q)?;
             }
         }
