@@ -18,6 +18,7 @@ pub mod cli;
 pub mod compile;
 pub mod control;
 pub mod diag;
+pub mod emulate;
 pub mod geometry;
 pub mod parse;
 pub mod pipeline;
