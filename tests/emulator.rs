@@ -347,3 +347,15 @@ fn the_dashboard_answers_line_by_line_and_foreign_programs_are_refused() {
     assert_eq!(ask("quit"), "Disconnected\n");
     handle.shutdown();
 }
+
+#[test]
+fn a_port_already_taken_is_an_error_naming_the_address() {
+    let handle = emulator(23);
+    let bind = IpAddr::V4(Ipv4Addr::new(127, 0, 0, 23));
+    let again = Emulator::start(EmulatorOptions::lab(bind).expect("stdlib equipment"));
+    let message = again.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(message.contains("127.0.0.23:30004"), "{message}");
+    handle.shutdown();
+    let rebound = Emulator::start(EmulatorOptions::lab(bind).expect("stdlib equipment"));
+    assert!(rebound.is_ok(), "shutdown frees the ports");
+}
