@@ -12,6 +12,8 @@
 //!
 //! - **robot link** ([`rtde::RtdeClient`]): the RTDE protocol to the UR controller, a sans-io
 //!   codec ([`rtde::codec`]) under a blocking client.
+//! - **emulator** ([`emulate::Emulator::start`]): a virtual UR5e serving RTDE, the dashboard and
+//!   the script ports, backed by the terrain simulator, so the robot path runs in tests.
 //!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
