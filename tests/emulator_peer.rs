@@ -54,12 +54,19 @@ fn ur_rtde_receive_interface_reads_joints_pose_and_safety_bits_from_the_emulator
     }
     assert_eq!(report["robot_mode"], 7, "RUNNING: {report}");
     assert_eq!(report["safety_mode"], 1, "NORMAL: {report}");
-    assert_eq!(report["safety_status_bits"].as_u64().map(|b| b & 1), Some(1), "{report}");
+    assert_eq!(
+        report["safety_status_bits"].as_u64().map(|b| b & 1),
+        Some(1),
+        "{report}"
+    );
     assert_eq!(report["is_protective_stopped"], false, "{report}");
     assert_eq!(report["is_emergency_stopped"], false, "{report}");
     assert_eq!(report["runtime_state"], 1, "STOPPED, no program: {report}");
     let advance = report["timestamp_advance_s"].as_f64().expect("timestamp");
-    assert!((0.4..0.8).contains(&advance), "the controller clock ran {advance} s in 0.5 s");
+    assert!(
+        (0.4..0.8).contains(&advance),
+        "the controller clock ran {advance} s in 0.5 s"
+    );
     assert_eq!(report["connected"], true, "{report}");
     handle.shutdown();
 }

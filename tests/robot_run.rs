@@ -8,7 +8,7 @@
 
 mod support;
 
-use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions};
+use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions, StopReason};
 use shovel::robot::preflight::HOME;
 use shovel::run::simulate::{Pace, simulate_trial};
 use std::collections::BTreeMap;
@@ -20,8 +20,9 @@ use std::time::{Duration, Instant};
 
 const ABLATION: &str = "scripts/paper/ablation.dig";
 const FAST: &str = "tests/fixtures/robot/fast.toml";
-/// The program's watchdog at the default 50 Hz, plus one 2 ms cycle for the check itself.
-const WATCHDOG_PERIOD_S: f64 = 1.0 / 50.0 + 0.002;
+/// The program's watchdog at the default 50 Hz, plus the one 2 ms cycle in which the controller
+/// sees the deadline pass (and a rounding margin: controller times are sums of 2 ms steps).
+const WATCHDOG_PERIOD_S: f64 = 1.0 / 50.0 + 0.002 + 1e-9;
 
 fn loopback(last: u8) -> IpAddr {
     IpAddr::V4(Ipv4Addr::new(127, 0, 0, last))
@@ -63,12 +64,10 @@ fn run_command(ip: IpAddr, file: &str, routine: &str, record: Option<&Path>) -> 
 
 fn metrics(out: &Output) -> serde_json::Value {
     let stdout = text(&out.stdout);
-    let line = stdout.lines().last().unwrap_or_else(|| {
-        panic!(
-            "no metrics line; stderr:\n{}",
-            text(&out.stderr)
-        )
-    });
+    let line = stdout
+        .lines()
+        .last()
+        .unwrap_or_else(|| panic!("no metrics line; stderr:\n{}", text(&out.stderr)));
     serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
 }
 
@@ -130,9 +129,17 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
     let routine = support::routine(&support::repo().join(ABLATION), "raic_pds");
     let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
     let terrain = shovel::check::terrain::stdlib_terrain("pebbles").expect("pebbles");
-    let sim = simulate_trial(&routine, &trajectory, &terrain, 0, Pace::Fast, None, &AtomicBool::new(false))
-        .expect("simulates")
-        .metrics;
+    let sim = simulate_trial(
+        &routine,
+        &trajectory,
+        &terrain,
+        0,
+        Pace::Fast,
+        None,
+        &AtomicBool::new(false),
+    )
+    .expect("simulates")
+    .metrics;
 
     // The same routine on the same terrain: both complete; the emulated arm's servo lag (τ =
     // 0.1 s with velocity feed-forward) and the approach's settling change the cut a little.
@@ -162,12 +169,21 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
 
     let (counts, phases, events) = read_back(&path);
     assert_eq!(phases.first().map(String::as_str), Some("approach"));
-    let routine_start = phases.iter().position(|p| p != "approach").expect("the routine follows");
+    let routine_start = phases
+        .iter()
+        .position(|p| p != "approach")
+        .expect("the routine follows");
     assert_eq!(phases[routine_start], "penetrate");
     assert!(phases[routine_start..].iter().all(|p| p != "approach"));
-    assert!(!counts.contains_key("/terrain") || counts["/terrain"] == 0, "{counts:?}");
+    assert!(
+        !counts.contains_key("/terrain") || counts["/terrain"] == 0,
+        "{counts:?}"
+    );
     for wanted in ["robot at", "bias at the hover pose", "latency", "metrics"] {
-        assert!(events.iter().any(|e| e.contains(wanted)), "no `{wanted}` event: {events:?}");
+        assert!(
+            events.iter().any(|e| e.contains(wanted)),
+            "no `{wanted}` event: {events:?}"
+        );
     }
     handle.shutdown();
 }
@@ -188,14 +204,20 @@ fn a_protective_stop_mid_routine_exits_3_with_a_complete_recording() {
     let robot = metrics(&out);
     assert_eq!(robot["pstop"], true, "{robot}");
     let completion = robot["completion"].as_f64().expect("completion");
-    assert!((5.0..95.0).contains(&completion), "stopped mid-routine: {completion} %");
+    assert!(
+        (5.0..95.0).contains(&completion),
+        "stopped mid-routine: {completion} %"
+    );
     let status = handle.status();
     assert!(
         format!("{:?}", status.safety).contains("Protective"),
         "{status:?}"
     );
     let (_, phases, events) = read_back(&path);
-    assert!(phases.iter().any(|p| p == "penetrate"), "the routine was recorded");
+    assert!(
+        phases.iter().any(|p| p == "penetrate"),
+        "the routine was recorded"
+    );
     assert!(events.iter().any(|e| e.contains("metrics")), "{events:?}");
     handle.shutdown();
 }
@@ -223,7 +245,8 @@ fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
     );
     let status = handle.status();
     let last_input = status.last_input_write_s.expect("inputs were received");
-    let fired = status.watchdog_fired_s.expect("the watchdog fired");
+    assert_eq!(status.last_stop, Some(StopReason::Watchdog), "{status:?}");
+    let fired = status.stopped_at_s.expect("the watchdog fired");
     assert!(
         fired - last_input <= WATCHDOG_PERIOD_S,
         "the watchdog fired {:.1} ms after the last command (period {:.0} ms)",
@@ -246,7 +269,8 @@ fn the_emulator_killed_mid_routine_makes_run_exit_3_with_a_complete_recording() 
         .spawn()
         .expect("start shovel emulate");
     assert!(
-        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999)).is_ok()),
+        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999))
+            .is_ok()),
         "the emulator serves its dashboard"
     );
     let path = temp("lost-link.mcap");
@@ -260,7 +284,10 @@ fn the_emulator_killed_mid_routine_makes_run_exit_3_with_a_complete_recording() 
     let out = run.wait_with_output().expect("wait");
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(3), "{stderr}");
-    assert!(started.elapsed() < Duration::from_secs(5), "run noticed the lost link");
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "run noticed the lost link"
+    );
     assert!(stderr.contains("last known state"), "{stderr}");
     assert!(stderr.contains("watchdog"), "{stderr}");
     let (_, phases, events) = read_back(&path);
@@ -283,8 +310,9 @@ fn ctrl_c_mid_routine_stops_the_arm_and_finalises_the_recording() {
     let out = child.wait_with_output().expect("wait");
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     let status = handle.status();
-    assert!(
-        status.watchdog_fired_s.is_none(),
+    assert_eq!(
+        status.last_stop,
+        Some(StopReason::Command),
         "shovel stopped the program itself, before the watchdog: {status:?}"
     );
     assert!(
@@ -302,18 +330,32 @@ fn a_routine_preflight_refuses_exits_1_and_the_arm_never_moves() {
     let ip = loopback(46);
     let handle = emulator(ip, "pebbles", 0);
     let path = temp("refused.mcap");
-    let out = run_command(ip, "tests/fixtures/robot/unreachable.dig", "out_of_reach", Some(&path))
-        .output()
-        .expect("run shovel");
+    let out = run_command(
+        ip,
+        "tests/fixtures/robot/unreachable.dig",
+        "out_of_reach",
+        Some(&path),
+    )
+    .output()
+    .expect("run shovel");
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("preflight refuses routine `out_of_reach`"), "{stderr}");
-    assert!(stderr.contains("unreachable.dig:11:9"), "names the routine: {stderr}");
+    assert!(
+        stderr.contains("preflight refuses routine `out_of_reach`"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("unreachable.dig:11:9"),
+        "names the routine: {stderr}"
+    );
     assert!(stderr.contains("did not move"), "{stderr}");
     std::thread::sleep(Duration::from_millis(100));
     let status = handle.status();
     assert!(!status.moved, "{status:?}");
-    assert!(status.last_input_write_s.is_none(), "no command was sent: {status:?}");
+    assert!(
+        status.last_input_write_s.is_none(),
+        "no command was sent: {status:?}"
+    );
     assert!(
         format!("{:?}", status.runtime_state).contains("Stopped"),
         "no program was started: {status:?}"
@@ -327,7 +369,15 @@ fn bad_robot_settings_are_refused_with_file_line_and_column_before_connecting() 
     let config = temp("bad.toml");
     std::fs::write(&config, "[servo]\ngain = 5000.0\n").expect("write");
     let out = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(["run", ABLATION, "--routine", "raic_pds", "--robot", "127.0.0.47", "--config"])
+        .args([
+            "run",
+            ABLATION,
+            "--routine",
+            "raic_pds",
+            "--robot",
+            "127.0.0.47",
+            "--config",
+        ])
         .arg(&config)
         .current_dir(support::repo())
         .output()

@@ -10,11 +10,16 @@ use std::sync::atomic::AtomicBool;
 pub fn catch() -> Arc<AtomicBool> {
     let interrupt = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        let registered =
-            signal_hook::flag::register_conditional_shutdown(signal, exit::INTERRUPTED, Arc::clone(&interrupt))
-                .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
+        let registered = signal_hook::flag::register_conditional_shutdown(
+            signal,
+            exit::INTERRUPTED,
+            Arc::clone(&interrupt),
+        )
+        .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
         if let Err(err) = registered {
-            eprintln!("warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording");
+            eprintln!(
+                "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
+            );
         }
     }
     interrupt

@@ -142,7 +142,10 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         eprintln!("interrupted: the simulated arm was stopped; the recording is complete");
     }
     if !request.json && !trials.is_empty() {
-        print!("{}", table::metrics(&trials, &format!("from seed {}", request.seed)));
+        print!(
+            "{}",
+            table::metrics(&trials, &format!("from seed {}", request.seed))
+        );
     }
     code
 }

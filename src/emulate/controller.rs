@@ -83,6 +83,7 @@ pub struct Controller {
     seen_packages: u64,
     last_input_write_s: Option<f64>,
     rested_at_s: Option<f64>,
+    stopped_at_s: Option<f64>,
     moved: bool,
     last_stop: Option<StopReason>,
     flange: Pose,
@@ -113,6 +114,7 @@ impl Controller {
             seen_packages: 0,
             last_input_write_s: None,
             rested_at_s: None,
+            stopped_at_s: None,
             moved: false,
             last_stop: None,
             flange,
@@ -142,6 +144,7 @@ impl Controller {
             program_state: self.program_state,
             last_input_write_s: self.last_input_write_s,
             rested_at_s: self.rested_at_s,
+            stopped_at_s: self.stopped_at_s,
             moved: self.moved,
             held_volume_m3: self.medium.held_volume(),
             last_stop: self.last_stop,
@@ -203,6 +206,7 @@ impl Controller {
         }
         self.program_state = ProgramState::Stopped;
         self.last_stop = Some(reason);
+        self.stopped_at_s = Some(self.time_s());
         self.rested_at_s = None;
         match deceleration {
             Some(rad_per_s2) => {

@@ -13,12 +13,14 @@ pub mod script;
 pub mod status;
 pub mod variables;
 
+pub use status::{ProgramState, RuntimeState, SafetyMode, Status, StopReason};
+
 use crate::backend::sim::{Air, Medium};
 use crate::check::scope::Workspace;
 use crate::routine::{Cell, Tool};
 use crate::terrain::TerrainModel;
 use crate::terrain::spec::Terrain;
-use controller::{CYCLE_S, Controller, Status};
+use controller::{CYCLE_S, Controller};
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

@@ -80,6 +80,9 @@ pub struct Status {
     pub last_input_write_s: Option<f64>,
     /// Controller time at which the arm came to rest after the last stop.
     pub rested_at_s: Option<f64>,
+    /// Controller time at which the last stop began (the program ended: a command, the
+    /// watchdog, a P-stop or the dashboard; [`Status::last_stop`] says which).
+    pub stopped_at_s: Option<f64>,
     /// Whether the arm ever left its start joints.
     pub moved: bool,
     /// Bank volume the scoop holds (m³).

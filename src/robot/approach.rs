@@ -59,7 +59,9 @@ impl Approach {
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ApproachError {
-    #[error("the hover pose {height_cm:.0} cm above the entry point is out of reach on the routine's IK branch")]
+    #[error(
+        "the hover pose {height_cm:.0} cm above the entry point is out of reach on the routine's IK branch"
+    )]
     HoverUnreachable { height_cm: f64 },
     #[error(
         "the joint move to the hover pose would bring the {part} to z = {z:.3} m, below the terrain surface at {surface:.3} m plus {clearance_cm:.0} cm; move the arm above the box first"
@@ -70,7 +72,9 @@ pub enum ApproachError {
         surface: f64,
         clearance_cm: f64,
     },
-    #[error("the descent to the entry point leaves the routine's IK branch {height_cm:.1} cm above the entry")]
+    #[error(
+        "the descent to the entry point leaves the routine's IK branch {height_cm:.1} cm above the entry"
+    )]
     DescentBranch { height_cm: f64 },
     #[error("joint {joint} would reach {value:.3} rad during the approach, beyond ±{limit:.3} rad")]
     JointLimit { joint: usize, value: f64, limit: f64 },
@@ -89,7 +93,10 @@ pub fn plan(
     settings: &ApproachSettings,
 ) -> Result<Approach, ApproachError> {
     let valid = |v: f64| v.is_finite() && v > 0.0;
-    if !(valid(settings.hover_height_m) && valid(settings.joint_speed_rad_s) && valid(settings.descent_speed_m_s)) {
+    if !(valid(settings.hover_height_m)
+        && valid(settings.joint_speed_rad_s)
+        && valid(settings.descent_speed_m_s))
+    {
         return Err(ApproachError::Settings(format!("{settings:?}")));
     }
     let height = settings.hover_height_m;
@@ -226,7 +233,15 @@ mod tests {
     #[test]
     fn the_approach_ends_exactly_on_the_joints_preflight_proved_and_hovers_above_the_entry() {
         let (routine, entry, entry_joints) = entry();
-        let approach = plan(&HOME, &entry, &entry_joints, &routine.tool, &routine.cell, &SETTINGS).expect("plans");
+        let approach = plan(
+            &HOME,
+            &entry,
+            &entry_joints,
+            &routine.tool,
+            &routine.cell,
+            &SETTINGS,
+        )
+        .expect("plans");
         let (last_pose, last_q) = approach.descent.last().expect("a descent");
         assert!(ur5e::joint_distance(last_q, &entry_joints) < 1e-9);
         assert!((last_pose.translation.vector - entry.translation.vector).norm() < 1e-12);
@@ -240,7 +255,15 @@ mod tests {
     #[test]
     fn the_joint_move_starts_and_ends_at_rest_and_keeps_to_the_peak_joint_speed() {
         let (routine, entry, entry_joints) = entry();
-        let approach = plan(&HOME, &entry, &entry_joints, &routine.tool, &routine.cell, &SETTINGS).expect("plans");
+        let approach = plan(
+            &HOME,
+            &entry,
+            &entry_joints,
+            &routine.tool,
+            &routine.cell,
+            &SETTINGS,
+        )
+        .expect("plans");
         let mut previous = HOME;
         let mut peak: f64 = 0.0;
         for q in &approach.joint_move {
@@ -260,7 +283,10 @@ mod tests {
             peak_speed = peak_speed.max(step.norm() / DT);
             previous = pose.translation.vector;
         }
-        assert!(peak_speed <= SETTINGS.descent_speed_m_s * (1.0 + 1e-3), "{peak_speed}");
+        assert!(
+            peak_speed <= SETTINGS.descent_speed_m_s * (1.0 + 1e-3),
+            "{peak_speed}"
+        );
     }
 
     #[test]
@@ -272,7 +298,14 @@ mod tests {
             let below = Translation3::from(Vector3::new(0.0, 0.0, -0.02)) * entry;
             ur5e::nearest(&routine.tool.flange_pose(&below), &entry_joints).expect("reachable")
         };
-        let refused = plan(&lowered, &entry, &entry_joints, &routine.tool, &routine.cell, &SETTINGS);
+        let refused = plan(
+            &lowered,
+            &entry,
+            &entry_joints,
+            &routine.tool,
+            &routine.cell,
+            &SETTINGS,
+        );
         assert!(
             matches!(refused, Err(ApproachError::SweepsThroughBox { .. })),
             "{refused:?}"

@@ -156,11 +156,18 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         joint_speed_rad_s: config.approach.joint_speed_rad_s,
         descent_speed_m_s: config.approach.descent_speed_m_s,
     };
-    let approach = approach::plan(&first.q, &entry.pose, entry_joints, &routine.tool, &routine.cell, &settings)
-        .map_err(|source| RobotError::Approach {
-            routine: routine.name.clone(),
-            source,
-        })?;
+    let approach = approach::plan(
+        &first.q,
+        &entry.pose,
+        entry_joints,
+        &routine.tool,
+        &routine.cell,
+        &settings,
+    )
+    .map_err(|source| RobotError::Approach {
+        routine: routine.name.clone(),
+        source,
+    })?;
 
     let mut recorder = match &request.record {
         Some((path, info)) => Some(Recorder::create(path, info)?),
@@ -174,7 +181,13 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
 
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
     let mut backend = Ur5eBackend::new(link, &routine.tool, &routine.cell, wrench);
-    let bias = match approach_entry(&mut backend, &approach, config, recorder.as_mut(), request.interrupt) {
+    let bias = match approach_entry(
+        &mut backend,
+        &approach,
+        config,
+        recorder.as_mut(),
+        request.interrupt,
+    ) {
         Ok(bias) => bias,
         Err((during, error)) => {
             let stopped = backend_stop(&mut backend);

@@ -9,9 +9,9 @@
 
 use super::latency::Latency;
 use crate::compile::trajectory::DT;
-use crate::rtde::{ControllerVersion, Recipe, RtdeClient, RtdeError};
 use crate::robot::program::{Command, ProgramState, registers};
 use crate::robot::ur5e::Joints;
+use crate::rtde::{ControllerVersion, Recipe, RtdeClient, RtdeError};
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -96,7 +96,9 @@ impl RobotState {
 pub enum LinkError {
     #[error(transparent)]
     Rtde(#[from] RtdeError),
-    #[error("the controller runs software {0}; shovel needs an e-Series controller (5.x or later) for 500 Hz RTDE")]
+    #[error(
+        "the controller runs software {0}; shovel needs an e-Series controller (5.x or later) for 500 Hz RTDE"
+    )]
     Version(ControllerVersion),
 }
 
@@ -140,7 +142,11 @@ impl Link {
     /// Connects, negotiates protocol 2, checks the controller version and sets up both
     /// recipes, then starts the output stream at 500 Hz. Nothing here moves the arm: no data
     /// package is sent until [`Link::send`].
-    pub fn connect(addr: SocketAddr, connect_timeout: Duration, link_timeout: Duration) -> Result<Link, LinkError> {
+    pub fn connect(
+        addr: SocketAddr,
+        connect_timeout: Duration,
+        link_timeout: Duration,
+    ) -> Result<Link, LinkError> {
         let mut client = RtdeClient::connect(addr, connect_timeout)?;
         client.request_protocol_version(2)?;
         let version = client.controller_version()?;

@@ -38,7 +38,9 @@ pub enum Ur5eError {
     Link(#[from] LinkError),
     #[error(transparent)]
     Arm(#[from] ArmError),
-    #[error("the robot program is no longer running (runtime state {runtime}, program state {program}): stopped on the pendant, by the watchdog or by another client")]
+    #[error(
+        "the robot program is no longer running (runtime state {runtime}, program state {program}): stopped on the pendant, by the watchdog or by another client"
+    )]
     ProgramStopped { runtime: u32, program: i32 },
     #[error("the robot program did not report ready within {} s of the upload (runtime state {runtime}, program state {program}); the controller's log says: {log}", READY_WAIT.as_secs())]
     NotReady { runtime: u32, program: i32, log: String },
