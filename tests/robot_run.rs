@@ -10,6 +10,7 @@ mod support;
 
 use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions, StopReason};
 use shovel::robot::preflight::HOME;
+use shovel::run::metrics::TrialMetrics;
 use shovel::run::simulate::{Pace, simulate_trial};
 use std::collections::BTreeMap;
 use std::net::{IpAddr, Ipv4Addr, TcpStream};
@@ -71,6 +72,24 @@ fn metrics(out: &Output) -> serde_json::Value {
     serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line}"))
 }
 
+/// The same routine in the in-process simulator, from the emulated arm's start joints, seed 0.
+fn simulated(routine: &str, terrain: &str) -> TrialMetrics {
+    let routine = support::routine(&support::repo().join(ABLATION), routine);
+    let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
+    let terrain = shovel::check::terrain::stdlib_terrain(terrain).expect("a stdlib terrain");
+    simulate_trial(
+        &routine,
+        &trajectory,
+        &terrain,
+        0,
+        Pace::Fast,
+        None,
+        &AtomicBool::new(false),
+    )
+    .expect("simulates")
+    .metrics
+}
+
 /// Polls `done` every 10 ms until it holds or `limit` passes.
 fn wait_for(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
     let until = Instant::now() + limit;
@@ -126,20 +145,7 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let robot = metrics(&out);
 
-    let routine = support::routine(&support::repo().join(ABLATION), "raic_pds");
-    let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
-    let terrain = shovel::check::terrain::stdlib_terrain("pebbles").expect("pebbles");
-    let sim = simulate_trial(
-        &routine,
-        &trajectory,
-        &terrain,
-        0,
-        Pace::Fast,
-        None,
-        &AtomicBool::new(false),
-    )
-    .expect("simulates")
-    .metrics;
+    let sim = simulated("raic_pds", "pebbles");
 
     // The same routine on the same terrain: both complete; the emulated arm's servo lag (τ =
     // 0.1 s with velocity feed-forward) and the approach's settling change the cut a little.
@@ -203,10 +209,14 @@ fn a_protective_stop_mid_routine_exits_3_with_a_complete_recording() {
     assert!(stderr.contains("last known state"), "{stderr}");
     let robot = metrics(&out);
     assert_eq!(robot["pstop"], true, "{robot}");
+    // The simulator stops the same routine at about the same share of its path.
+    let sim = simulated("impedance_pds", "pebbles");
+    assert!(sim.pstop, "{sim:?}");
     let completion = robot["completion"].as_f64().expect("completion");
     assert!(
-        (5.0..95.0).contains(&completion),
-        "stopped mid-routine: {completion} %"
+        (completion - sim.completion).abs() <= 5.0,
+        "stopped at {completion:.1} % through RTDE, {:.1} % in the simulator",
+        sim.completion
     );
     let status = handle.status();
     assert!(

@@ -82,12 +82,8 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         }
         Err(error) => {
             eprintln!("error: {error}");
-            if let RobotError::Motion {
-                latency: Some(latency),
-                ..
-            } = &error
-            {
-                eprintln!("{latency}");
+            if let RobotError::Motion(failure) = &error {
+                eprintln!("{}", failure.latency);
             }
             exit::ROBOT
         }

@@ -100,25 +100,24 @@ pub enum RobotError {
     #[error("{0}; the arm did not move")]
     Upload(UploadError),
     /// Something failed once the program ran; the arm was stopped (as far as the link allowed).
-    #[error("{during}: {error}; {arm}")]
-    Motion {
-        during: &'static str,
-        error: Ur5eError,
-        arm: String,
-        latency: Option<LatencySummary>,
-    },
+    #[error("{}: {}; {}", .0.during, .0.error, .0.arm)]
+    Motion(Box<MotionFailure>),
+}
+
+/// A failure after the program started (during the approach).
+#[derive(Debug)]
+pub struct MotionFailure {
+    pub during: &'static str,
+    pub error: Ur5eError,
+    /// What is known of the arm, in words.
+    pub arm: String,
+    pub latency: LatencySummary,
 }
 
 impl RobotError {
     /// Ctrl-C during the approach.
     pub fn interrupted(&self) -> bool {
-        matches!(
-            self,
-            RobotError::Motion {
-                error: Ur5eError::Interrupted,
-                ..
-            }
-        )
+        matches!(self, RobotError::Motion(failure) if matches!(failure.error, Ur5eError::Interrupted))
     }
 }
 
@@ -191,18 +190,18 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         Ok(bias) => bias,
         Err((during, error)) => {
             let stopped = backend_stop(&mut backend);
-            let latency = Some(backend.link.latency.summary());
+            let latency = backend.link.latency.summary();
             let arm = arm_state(&backend, &stopped);
             if let Some(mut r) = recorder {
                 r.event(0, Level::Error, format!("{during}: {error}; {arm}"));
                 r.finish()?;
             }
-            return Err(RobotError::Motion {
+            return Err(RobotError::Motion(Box::new(MotionFailure {
                 during,
                 error,
                 arm,
                 latency,
-            });
+            })));
         }
     };
 
@@ -265,7 +264,7 @@ fn approach_entry(
     let bias = backend
         .hold_and_measure_bias(settle_ticks, config.wrench.bias_samples as usize, interrupt)
         .map_err(|e| ("measuring the force/torque bias at the hover pose", e))?;
-    if let Some(r) = recorder.as_deref_mut() {
+    if let Some(r) = recorder.as_mut() {
         r.event(
             0,
             Level::Info,
@@ -284,7 +283,7 @@ fn approach_entry(
             scoop_poses.push((state.q, state.qd, *wrench));
         })
         .map_err(|e| ("the descent to the entry point", e))?;
-    if let Some(r) = recorder.as_deref_mut() {
+    if let Some(r) = recorder {
         for ((pose, _), (q, qd, wrench)) in poses.iter().zip(&scoop_poses) {
             r.tick(&TickRecord {
                 tick,

@@ -97,8 +97,7 @@ impl Ur5eBackend {
         Ok(state)
     }
 
-    /// After the upload: answers every state package with HOLD (the watchdog is armed from the
-    /// program's first line) until the program reports READY.
+    /// After the upload: answers every state package with HOLD until the program reports READY.
     pub fn wait_until_ready(&mut self) -> Result<RobotState, Ur5eError> {
         let deadline = Instant::now() + READY_WAIT;
         loop {
@@ -120,10 +119,10 @@ impl Ur5eBackend {
                     log: self.link.last_text().unwrap_or_else(|| "nothing".into()),
                 });
             }
-            // The program arms its watchdog on its first line: answer every cycle it runs.
-            if state.runtime_state == RUNTIME_PLAYING {
-                self.link.send(Command::Hold, &state.q)?;
-            }
+            // The program arms its watchdog on its first line, and the packages read here may be
+            // older than the upload (a backlog from preflight): answer every one with HOLD,
+            // which no program reads as motion.
+            self.link.send(Command::Hold, &state.q)?;
         }
     }
 
@@ -226,6 +225,8 @@ impl Backend for Ur5eBackend {
         self.arm.place(joints);
         self.target = *joints;
         self.tick = 0;
+        // Latency is measured over the routine itself (the approach is not the 500 Hz loop).
+        self.link.latency = latency::Latency::new();
         Ok(())
     }
 
