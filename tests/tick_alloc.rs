@@ -76,3 +76,65 @@ fn the_whole_simulated_loop_allocates_nothing_once_started() {
         assert_eq!(count, 0, "{terrain_name}: {ticks} ticks allocated {count} times");
     }
 }
+
+/// The robot's tick — read the state package off the RTDE socket, decode it, the scoop pose by
+/// forward kinematics, the wrench pipeline, IK for the command, write the command package —
+/// allocates nothing either, here against the in-process virtual UR5e (whose own threads are
+/// not counted: the counter is per thread).
+#[test]
+fn the_robot_tick_over_rtde_allocates_nothing_once_started() {
+    use shovel::backend::Backend;
+    use shovel::backend::ur5e::Ur5eBackend;
+    use shovel::backend::ur5e::link::Link;
+    use shovel::backend::{Safety, State};
+    use shovel::emulate::{Emulator, EmulatorOptions};
+    use shovel::robot::preflight::HOME;
+    use shovel::robot::program::{ServoSettings, program};
+    use shovel::robot::wrench::{ReportedAt, WrenchFilter};
+    use std::time::Duration;
+
+    let ip = std::net::IpAddr::V4(std::net::Ipv4Addr::new(127, 0, 0, 60));
+    let handle = Emulator::start(EmulatorOptions::lab(ip).expect("lab")).expect("emulator");
+    let routine = ablation("raic_pds");
+    let link = Link::connect(
+        handle.rtde_address(),
+        Duration::from_secs(2),
+        Duration::from_millis(500),
+    )
+    .expect("RTDE");
+    let mut backend = Ur5eBackend::new(
+        link,
+        &routine.tool,
+        &routine.cell,
+        WrenchFilter::at_control_rate(ReportedAt::Flange, 30.0),
+    );
+    shovel::backend::ur5e::script::upload(
+        handle.script_addresses()[2],
+        &program(&ServoSettings::default()),
+        Duration::from_secs(2),
+    )
+    .expect("upload");
+    backend.wait_until_ready().expect("the program starts");
+    let at_home = backend.scoop_pose(&HOME);
+    backend.start(&at_home, &HOME).expect("the arm is at HOME");
+    let mut state = State {
+        pose: at_home,
+        wrench: Vector6::zeros(),
+        joints: HOME,
+        joint_velocity: [0.0; 6],
+        safety: Safety::Normal,
+    };
+    // Warm up one tick (first-use paths), then count 500 ticks holding the pose.
+    backend.read(&mut state).expect("read");
+    backend.command(&at_home).expect("command");
+    let count = allocations_during(|| {
+        for _ in 0..500 {
+            backend.read(&mut state).expect("read");
+            backend.command(&at_home).expect("command");
+        }
+    });
+    assert_eq!(count, 0, "the robot tick allocated {count} times in 500 ticks");
+    assert_eq!(state.safety, Safety::Normal);
+    backend.stop().expect("the program stops");
+    handle.shutdown();
+}
