@@ -147,23 +147,23 @@ impl Ur5eBackend {
         Ok(())
     }
 
-    /// Holds the last target for `ticks` periods; the last `bias_samples` of them (the arm at
-    /// rest) give the force/torque bias, which is then subtracted from every later reading.
+    /// Holds the last target for `settle_ticks` periods (the arm comes to rest), then for
+    /// `bias_samples` more whose mean reading is the force/torque bias, subtracted from every
+    /// later reading.
     pub fn hold_and_measure_bias(
         &mut self,
-        ticks: usize,
+        settle_ticks: usize,
         bias_samples: usize,
         interrupt: &AtomicBool,
     ) -> Result<Vector6<f64>, Ur5eError> {
         let mut estimator = BiasEstimator::new(bias_samples);
-        let first_sample = ticks.saturating_sub(bias_samples);
         let target = self.target;
-        for k in 0..ticks.max(bias_samples) {
+        for k in 0..settle_ticks + bias_samples.max(1) {
             let state = self.receive_moving()?;
             if interrupt.load(Ordering::Relaxed) {
                 return Err(Ur5eError::Interrupted);
             }
-            if k >= first_sample {
+            if k >= settle_ticks {
                 let raw = Vector6::from(state.tcp_force);
                 estimator.add(&self.wrench.at_tcp(&raw, &self.lever_arm(&state.q)));
             }
