@@ -438,3 +438,11 @@ impl Controller {
 #[cfg(test)]
 #[path = "controller_tests.rs"]
 mod tests;
+
+/// A controller with the stdlib lab cell and scoop in free air: what the unit tests of the
+/// controller, the dashboard and the script ports start from.
+#[cfg(test)]
+pub(crate) fn in_air() -> Controller {
+    let (cell, tool) = crate::emulate::lab_equipment().expect("stdlib equipment");
+    Controller::new(&tool, &cell, Box::new(crate::backend::sim::Air))
+}

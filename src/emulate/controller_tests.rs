@@ -1,7 +1,6 @@
 //! The controller's contract, stepped cycle by cycle without sockets.
 
 use super::*;
-use crate::backend::sim::Air;
 use crate::emulate::lab_equipment;
 use crate::emulate::program::{ProgramSettings, Watchdog, parse_program};
 use nalgebra::Vector6;
@@ -11,9 +10,7 @@ fn controller_with(medium: Box<dyn Medium + Send>) -> Controller {
     Controller::new(&tool, &cell, medium)
 }
 
-fn controller() -> Controller {
-    controller_with(Box::new(Air))
-}
+use super::in_air as controller;
 
 fn no_watchdog() -> ProgramSettings {
     ProgramSettings {

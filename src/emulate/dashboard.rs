@@ -165,13 +165,9 @@ fn serve(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::backend::sim::Air;
     use crate::emulate::program::ProgramSettings;
 
-    fn controller() -> Controller {
-        let (cell, tool) = crate::emulate::lab_equipment().expect("stdlib equipment");
-        Controller::new(&tool, &cell, Box::new(Air))
-    }
+    use crate::emulate::controller::in_air as controller;
 
     #[test]
     fn queries_answer_with_the_documented_texts() {

@@ -127,13 +127,9 @@ fn run(program: &[u8], shared: &Shared, port: u16, peer: &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::backend::sim::Air;
     use crate::emulate::controller::{ProgramState, RuntimeState};
 
-    fn controller() -> Controller {
-        let (cell, tool) = crate::emulate::lab_equipment().expect("stdlib equipment");
-        Controller::new(&tool, &cell, Box::new(Air))
-    }
+    use crate::emulate::controller::in_air as controller;
 
     #[test]
     fn shovels_program_starts_and_others_leave_the_controller_stopped() {

@@ -230,8 +230,8 @@ mod tests {
         (routine, trajectory.samples[0].pose, passed.joints[0])
     }
 
-    #[test]
-    fn the_approach_ends_exactly_on_the_joints_preflight_proved_and_hovers_above_the_entry() {
+    /// The paper routine's approach from HOME.
+    fn planned() -> (crate::routine::Routine, Pose, Joints, Approach) {
         let (routine, entry, entry_joints) = entry();
         let approach = plan(
             &HOME,
@@ -242,6 +242,12 @@ mod tests {
             &SETTINGS,
         )
         .expect("plans");
+        (routine, entry, entry_joints, approach)
+    }
+
+    #[test]
+    fn the_approach_ends_exactly_on_the_joints_preflight_proved_and_hovers_above_the_entry() {
+        let (routine, entry, entry_joints, approach) = planned();
         let (last_pose, last_q) = approach.descent.last().expect("a descent");
         assert!(ur5e::joint_distance(last_q, &entry_joints) < 1e-9);
         assert!((last_pose.translation.vector - entry.translation.vector).norm() < 1e-12);
@@ -254,16 +260,7 @@ mod tests {
 
     #[test]
     fn the_joint_move_starts_and_ends_at_rest_and_keeps_to_the_peak_joint_speed() {
-        let (routine, entry, entry_joints) = entry();
-        let approach = plan(
-            &HOME,
-            &entry,
-            &entry_joints,
-            &routine.tool,
-            &routine.cell,
-            &SETTINGS,
-        )
-        .expect("plans");
+        let (_, _, _, approach) = planned();
         let mut previous = HOME;
         let mut peak: f64 = 0.0;
         for q in &approach.joint_move {

@@ -1,6 +1,8 @@
 //! The metrics of a trial (SPEC §3.3, §5.1) and their summary over trials: what `shovel sim`
 //! prints as a table and as JSON lines, and what `test` items' expectations compare against.
 
+use super::Outcome;
+use crate::routine::Routine;
 use serde::Serialize;
 
 /// One trial, as the `sim --json` line of SPEC §5.1.
@@ -22,6 +24,32 @@ pub struct TrialMetrics {
     pub duration_s: f64,
     /// `completed`, `settle_timeout`, `pstop`, `estop`, `guard`, `failed` or `interrupted`.
     pub ending: &'static str,
+}
+
+impl TrialMetrics {
+    /// The line for `routine`'s run on `terrain` (the robot's runs say `robot`), ending in
+    /// `outcome`; `volume_cm3` is `None` where nothing can see into the scoop.
+    pub fn of(
+        routine: &Routine,
+        terrain: &str,
+        seed: u64,
+        volume_cm3: Option<f64>,
+        outcome: &Outcome,
+    ) -> TrialMetrics {
+        TrialMetrics {
+            routine: routine.name.clone(),
+            terrain: terrain.to_owned(),
+            controller: routine.controller.name.clone(),
+            seed,
+            volume_cm3,
+            pstop: outcome.ending.is_pstop(),
+            completion: outcome.completion,
+            peak_force_n: outcome.peak_force,
+            peak_torque_nm: outcome.peak_torque,
+            duration_s: outcome.duration(),
+            ending: outcome.ending.name(),
+        }
+    }
 }
 
 /// Mean and sample standard deviation.

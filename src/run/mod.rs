@@ -51,6 +51,19 @@ pub enum Ending {
 }
 
 impl Ending {
+    /// The `ending` field of a metrics line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Ending::Completed => "completed",
+            Ending::SettleTimeout => "settle_timeout",
+            Ending::ProtectiveStop { .. } => "pstop",
+            Ending::EmergencyStop { .. } => "estop",
+            Ending::Guard { .. } => "guard",
+            Ending::Failed { .. } => "failed",
+            Ending::Interrupted { .. } => "interrupted",
+        }
+    }
+
     pub fn is_pstop(&self) -> bool {
         matches!(self, Ending::ProtectiveStop { .. } | Ending::EmergencyStop { .. })
     }

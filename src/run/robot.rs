@@ -6,7 +6,6 @@
 //! arm and finalises the recording; errors say what is known of the arm.
 
 use super::metrics::TrialMetrics;
-use super::simulate::ending_name;
 use super::{Outcome, run};
 use crate::backend::ur5e::latency::LatencySummary;
 use crate::backend::ur5e::link::{
@@ -215,19 +214,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         request.interrupt,
     );
     let latency = backend.link.latency.summary();
-    let metrics = TrialMetrics {
-        routine: routine.name.clone(),
-        terrain: "robot".into(),
-        controller: routine.controller.name.clone(),
-        seed: 0,
-        volume_cm3: None,
-        pstop: outcome.ending.is_pstop(),
-        completion: outcome.completion,
-        peak_force_n: outcome.peak_force,
-        peak_torque_nm: outcome.peak_torque,
-        duration_s: outcome.duration(),
-        ending: ending_name(&outcome.ending),
-    };
+    let metrics = TrialMetrics::of(routine, "robot", 0, None, &outcome);
     if let Some(mut r) = recorder {
         r.event(outcome.ticks, Level::Info, format!("latency {latency}"));
         let line = serde_json::to_string(&metrics).unwrap_or_else(|e| format!("metrics unavailable: {e}"));

@@ -3,7 +3,7 @@
 //! height map at the start and the end, the run's end and its metrics on `/events`.
 
 use super::metrics::TrialMetrics;
-use super::{Ending, Outcome, run};
+use super::{Outcome, run};
 use crate::backend::sim::SimBackend;
 use crate::compile::trajectory::Trajectory;
 use crate::control::Control;
@@ -74,19 +74,8 @@ pub fn simulate_trial(
         recorder.as_deref_mut(),
         interrupt,
     );
-    let metrics = TrialMetrics {
-        routine: routine.name.clone(),
-        terrain: terrain.name.clone(),
-        controller: routine.controller.name.clone(),
-        seed,
-        volume_cm3: Some(backend.medium.held_volume() * 1e6),
-        pstop: outcome.ending.is_pstop(),
-        completion: outcome.completion,
-        peak_force_n: outcome.peak_force,
-        peak_torque_nm: outcome.peak_torque,
-        duration_s: outcome.duration(),
-        ending: ending_name(&outcome.ending),
-    };
+    let volume_cm3 = Some(backend.medium.held_volume() * 1e6);
+    let metrics = TrialMetrics::of(routine, &terrain.name, seed, volume_cm3, &outcome);
     if let Some(r) = recorder {
         if let Some(cause) = backend.stop_cause {
             r.event(
@@ -103,19 +92,6 @@ pub fn simulate_trial(
         r.event(outcome.ticks, Level::Info, format!("metrics {line}"));
     }
     Ok(Trial { metrics, outcome })
-}
-
-/// The `ending` field of a metrics line.
-pub fn ending_name(ending: &Ending) -> &'static str {
-    match ending {
-        Ending::Completed => "completed",
-        Ending::SettleTimeout => "settle_timeout",
-        Ending::ProtectiveStop { .. } => "pstop",
-        Ending::EmergencyStop { .. } => "estop",
-        Ending::Guard { .. } => "guard",
-        Ending::Failed { .. } => "failed",
-        Ending::Interrupted { .. } => "interrupted",
-    }
 }
 
 /// The height map as a recording's grid message.

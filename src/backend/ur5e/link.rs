@@ -35,18 +35,6 @@ pub const STATE_VARIABLES: [&str; 15] = [
     "output_int_register_25",
 ];
 
-/// The input recipe: command word, sequence number, joint target.
-pub const COMMAND_VARIABLES: [&str; 8] = [
-    "input_int_register_24",
-    "input_int_register_25",
-    "input_double_register_24",
-    "input_double_register_25",
-    "input_double_register_26",
-    "input_double_register_27",
-    "input_double_register_28",
-    "input_double_register_29",
-];
-
 /// `robot_mode` RUNNING, `safety_mode` NORMAL, `runtime_state` PLAYING / STOPPED (reference §2).
 pub const ROBOT_MODE_RUNNING: i32 = 7;
 pub const SAFETY_MODE_NORMAL: i32 = 1;
@@ -154,7 +142,7 @@ impl Link {
             return Err(LinkError::Version(version));
         }
         let outputs = client.setup_outputs(1.0 / DT, &STATE_VARIABLES)?;
-        let inputs = client.setup_inputs(&COMMAND_VARIABLES)?;
+        let inputs = client.setup_inputs(&registers::INPUT_NAMES)?;
         client.start()?;
         client.set_timeout(link_timeout)?;
         let payload = vec![0; inputs.size];
