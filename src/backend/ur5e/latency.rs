@@ -1,4 +1,4 @@
-//! How fast the robot loop answers the robot (issue goal: p99 < 100 µs from a state package
+//! How fast the robot loop answers the robot (goal: p99 < 100 µs from a state package
 //! received to its command sent, no missed cycles). A fixed histogram of 1 µs buckets filled on
 //! the tick path — no allocation, no lock — and the cycles the controller ran without a fresh
 //! command from us, counted two ways: gaps in the controller's timestamps (state packages we
