@@ -233,6 +233,34 @@ fn a_protective_stop_mid_routine_exits_3_with_a_complete_recording() {
 }
 
 #[test]
+fn an_emergency_stop_mid_routine_exits_3_with_a_complete_recording() {
+    let ip = loopback(49);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("estop.mcap");
+    let child = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .spawn()
+        .expect("start shovel");
+    assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
+    std::thread::sleep(Duration::from_secs(7));
+    handle.press_emergency_stop();
+    let out = child.wait_with_output().expect("wait");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("emergency stop"), "{stderr}");
+    assert!(
+        stderr.contains("ROBOT_EMERGENCY_STOP"),
+        "names the safety mode: {stderr}"
+    );
+    let robot = metrics(&out);
+    assert_eq!(robot["ending"], "estop", "{robot}");
+    assert_eq!(robot["pstop"], true, "an E-stop counts as a stop: {robot}");
+    let (_, phases, events) = read_back(&path);
+    assert!(phases.iter().any(|p| p == "penetrate"), "{phases:?}");
+    assert!(events.iter().any(|e| e.contains("metrics")), "{events:?}");
+    handle.shutdown();
+}
+
+#[test]
 fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
     let ip = loopback(43);
     let handle = emulator(ip, "pebbles", 0);

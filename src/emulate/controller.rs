@@ -264,9 +264,20 @@ impl Controller {
         self.end_program(StopReason::ProtectiveStop, None);
     }
 
+    /// The emergency-stop button: the arm halts at once, the program ends, and nothing clears it
+    /// but `restart safety` (on a robot: releasing the button, then the pendant).
+    pub fn emergency_stop(&mut self) {
+        self.safety = SafetyMode::RobotEmergencyStop;
+        self.pstop_at_s = None;
+        self.end_program(StopReason::EmergencyStop, None);
+    }
+
     /// Dashboard `unlock protective stop`: accepted only [`UNLOCK_DELAY_S`] after the stop (a
     /// controller that is not stopped accepts it as a no-op, like the real one).
     pub fn unlock_protective_stop(&mut self) -> Result<(), UnlockTooEarly> {
+        if self.safety == SafetyMode::RobotEmergencyStop {
+            return Ok(());
+        }
         if let Some(at) = self.pstop_at_s {
             let elapsed_s = self.time_s() - at;
             if elapsed_s < UNLOCK_DELAY_S - 1e-9 {
@@ -427,6 +438,8 @@ impl Controller {
             SafetyMode::Normal => 1,
             // Protective stopped (bit 2) and stopped due to safety (bit 10).
             SafetyMode::ProtectiveStop => (1 << 2) | (1 << 10),
+            // Robot emergency stop (bit 6), emergency stopped (bit 7), stopped due to safety.
+            SafetyMode::RobotEmergencyStop => (1 << 6) | (1 << 7) | (1 << 10),
         };
         let powered = self.robot_mode != RobotMode::PowerOff;
         out.robot_status_bits = u32::from(powered) | (u32::from(self.program.is_some()) << 1);

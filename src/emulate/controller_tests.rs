@@ -228,6 +228,34 @@ fn a_protective_stop_sets_bit_2_ends_the_program_and_unlocks_only_after_5_s() {
 }
 
 #[test]
+fn an_emergency_stop_sets_bits_6_and_7_and_only_a_safety_restart_clears_it() {
+    let mut c = controller();
+    let mut bank = InputBank::default();
+    c.start_program(no_watchdog()).expect("starts");
+    send(&mut bank, 0, 1, &HOME);
+    c.cycle(&bank);
+    c.emergency_stop();
+    c.cycle(&bank);
+    let out = *c.outputs();
+    assert_eq!(
+        out.safety_status_bits & ((1 << 6) | (1 << 7)),
+        (1 << 6) | (1 << 7)
+    );
+    assert_eq!(out.safety_mode, 7);
+    assert_eq!(c.status().program_state, ProgramState::Stopped);
+    assert_eq!(c.status().last_stop, Some(StopReason::EmergencyStop));
+    assert_eq!(c.status().joint_velocity, [0.0; 6]);
+    let _ = c.unlock_protective_stop();
+    assert_eq!(
+        c.status().safety,
+        SafetyMode::RobotEmergencyStop,
+        "unlock does not clear it"
+    );
+    c.restart_safety();
+    assert_eq!(c.status().safety, SafetyMode::Normal);
+}
+
+#[test]
 fn the_reported_wrench_has_torques_about_the_flange_plus_the_bias() {
     let mut c = controller_with(Box::new(Push {
         steps: 0,

@@ -41,6 +41,7 @@ fn safety_name(safety: SafetyMode) -> &'static str {
     match safety {
         SafetyMode::Normal => "NORMAL",
         SafetyMode::ProtectiveStop => "PROTECTIVE_STOP",
+        SafetyMode::RobotEmergencyStop => "ROBOT_EMERGENCY_STOP",
     }
 }
 

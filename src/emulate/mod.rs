@@ -294,6 +294,11 @@ impl EmulatorHandle {
         self.shared.lock().controller.status()
     }
 
+    /// Presses the emulated robot's emergency-stop button (for tests of the E-stop path).
+    pub fn press_emergency_stop(&self) {
+        self.shared.lock().controller.emergency_stop();
+    }
+
     /// The RTDE address (`bind`:30004 by default).
     pub fn rtde_address(&self) -> SocketAddr {
         SocketAddr::new(self.bind, self.ports.rtde)

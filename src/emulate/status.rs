@@ -28,6 +28,8 @@ pub enum RuntimeState {
 pub enum SafetyMode {
     Normal = 1,
     ProtectiveStop = 3,
+    /// The robot's emergency-stop button (the teach pendant's): only a test presses it here.
+    RobotEmergencyStop = 7,
 }
 
 /// `robot_mode` values the emulator passes through (dashboard power commands).
@@ -46,6 +48,7 @@ pub enum StopReason {
     /// The RTDE watchdog's register was not written in time.
     Watchdog,
     ProtectiveStop,
+    EmergencyStop,
     /// Dashboard `stop`, `power off` or a newly uploaded program refused.
     Dashboard,
 }
