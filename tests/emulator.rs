@@ -23,16 +23,7 @@ const OUTPUTS: &[&str] = &[
     "output_int_register_25",
 ];
 
-const INPUTS: &[&str] = &[
-    "input_int_register_24",
-    "input_int_register_25",
-    "input_double_register_24",
-    "input_double_register_25",
-    "input_double_register_26",
-    "input_double_register_27",
-    "input_double_register_28",
-    "input_double_register_29",
-];
+const INPUTS: &[&str] = &shovel::robot::program::registers::INPUT_NAMES;
 
 const PROGRAM: &str = "def shovel_servo():\n  rtde_set_watchdog(\"input_int_register_25\", 50, \"stop\")\n  thread servo():\n    while True:\n      servoj(target, t=0.002, lookahead_time=0.1, gain=300)\n    end\n  end\n  stopj(4.0)\nend\n";
 

@@ -5,7 +5,7 @@
 
 use super::controller::{Controller, RobotMode, SafetyMode};
 use super::{Shared, log};
-use std::io::{ErrorKind, Read, Write};
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::sync::Arc;
 
@@ -132,12 +132,7 @@ fn serve(stream: &mut TcpStream, shared: &Shared) -> std::io::Result<()> {
         let n = match stream.read(&mut chunk) {
             Ok(0) => return Ok(()),
             Ok(n) => n,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
-                ) =>
-            {
+            Err(e) if super::nothing_yet(&e) => {
                 continue;
             }
             Err(e) => return Err(e),

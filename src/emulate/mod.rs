@@ -31,6 +31,13 @@ use std::time::{Duration, Instant};
 /// How often idle threads look at the shutdown flag (socket read timeouts, accept polling).
 pub(crate) const POLL: Duration = Duration::from_millis(50);
 
+/// A read that timed out after [`POLL`] (or was interrupted): nothing arrived yet, look at the
+/// shutdown flag and read again.
+pub(crate) fn nothing_yet(error: &std::io::Error) -> bool {
+    use std::io::ErrorKind::{Interrupted, TimedOut, WouldBlock};
+    matches!(error.kind(), WouldBlock | TimedOut | Interrupted)
+}
+
 /// How often the listeners look for a new connection (the accept latency a client sees).
 const ACCEPT_POLL: Duration = Duration::from_millis(10);
 

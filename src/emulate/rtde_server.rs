@@ -112,12 +112,7 @@ fn read_requests(
         match stream.read(&mut chunk) {
             Ok(0) => return Ok(()),
             Ok(n) => buffer.extend_from_slice(&chunk[..n]),
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
-                ) =>
-            {
+            Err(e) if super::nothing_yet(&e) => {
                 continue;
             }
             Err(e)

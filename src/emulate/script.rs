@@ -7,7 +7,7 @@
 use super::controller::Controller;
 use super::program::{ProgramError, ProgramSettings, parse_program};
 use super::{Shared, log};
-use std::io::{ErrorKind, Read};
+use std::io::Read;
 use std::net::TcpStream;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -83,12 +83,7 @@ pub(crate) fn session(mut stream: TcpStream, shared: Arc<Shared>, port: u16) {
                     line_start = 0;
                 }
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
-                ) =>
-            {
+            Err(e) if super::nothing_yet(&e) => {
                 if !program.is_empty() && last_byte.elapsed() > PROGRAM_TIMEOUT {
                     log(&format!(
                         "script port {port}: {peer}: {} bytes without a final `end` for {} s; dropped",

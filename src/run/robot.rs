@@ -7,6 +7,7 @@
 
 use super::metrics::TrialMetrics;
 use super::{Outcome, run};
+use crate::backend::Backend;
 use crate::backend::ur5e::latency::LatencySummary;
 use crate::backend::ur5e::link::{
     Link, LinkError, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, RobotState, SAFETY_MODE_NORMAL,
@@ -188,7 +189,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     ) {
         Ok(bias) => bias,
         Err((during, error)) => {
-            let stopped = backend_stop(&mut backend);
+            let stopped = backend.stop();
             let latency = backend.link.latency.summary();
             let arm = arm_state(&backend, &stopped);
             if let Some(mut r) = recorder {
@@ -293,11 +294,6 @@ fn approach_entry(
         .stream(&hold, interrupt, |_, _, _| {})
         .map_err(|e| ("settling at the entry point", e))?;
     Ok(bias)
-}
-
-fn backend_stop(backend: &mut Ur5eBackend) -> Result<(), Ur5eError> {
-    use crate::backend::Backend;
-    backend.stop()
 }
 
 /// What is known of the arm after a failure, for the message.

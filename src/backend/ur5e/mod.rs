@@ -60,7 +60,8 @@ pub enum Ur5eError {
 pub struct Ur5eBackend {
     pub link: Link,
     arm: Arm,
-    tool: Tool,
+    /// The scoop frame in the flange frame (the tool's flange transform, inverted once).
+    scoop_in_flange: Pose,
     wrench: WrenchFilter,
     /// The last joint target sent (what HOLD and STOP keep).
     target: Joints,
@@ -72,7 +73,7 @@ impl Ur5eBackend {
         Ur5eBackend {
             link,
             arm: Arm::new(tool, cell),
-            tool: tool.clone(),
+            scoop_in_flange: tool.flange.inverse(),
             wrench,
             target: [0.0; 6],
             tick: 0,
@@ -139,7 +140,7 @@ impl Ur5eBackend {
             if interrupt.load(Ordering::Relaxed) {
                 return Err(Ur5eError::Interrupted);
             }
-            let wrench = self.wrench_of(&state);
+            let (_, wrench) = self.pose_and_wrench(&state);
             each(&state, &wrench, target);
             self.link.send(Command::Servo, target)?;
             self.target = *target;
@@ -165,7 +166,8 @@ impl Ur5eBackend {
             }
             if k >= settle_ticks {
                 let raw = Vector6::from(state.tcp_force);
-                estimator.add(&self.wrench.at_tcp(&raw, &self.lever_arm(&state.q)));
+                let (_, lever) = self.scoop_and_lever_arm(&state.q);
+                estimator.add(&self.wrench.at_tcp(&raw, &lever));
             }
             self.link.send(Command::Servo, &target)?;
         }
@@ -175,22 +177,23 @@ impl Ur5eBackend {
         Ok(bias)
     }
 
-    /// r = p_tcp − p_flange in base axes at joints `q`.
-    fn lever_arm(&self, q: &Joints) -> Vector3<f64> {
+    /// The scoop pose at joints `q` and the lever arm r = p_tcp − p_flange in base axes: one
+    /// forward kinematics for both.
+    fn scoop_and_lever_arm(&self, q: &Joints) -> (Pose, Vector3<f64>) {
         let flange = ur5e::forward(q);
-        let tcp = flange * self.tool.flange.inverse();
-        tcp.translation.vector - flange.translation.vector
+        let scoop = flange * self.scoop_in_flange;
+        (scoop, scoop.translation.vector - flange.translation.vector)
     }
 
     /// The scoop pose at joints `q`.
     pub fn scoop_pose(&self, q: &Joints) -> Pose {
-        ur5e::forward(q) * self.tool.flange.inverse()
+        self.scoop_and_lever_arm(q).0
     }
 
-    /// The wrench the loop would use for this reading (bias and filter applied).
-    pub fn wrench_of(&mut self, state: &RobotState) -> Vector6<f64> {
-        let lever = self.lever_arm(&state.q);
-        self.wrench.apply(&Vector6::from(state.tcp_force), &lever)
+    /// The scoop pose and the wrench the loop uses for this reading (bias and filter applied).
+    fn pose_and_wrench(&mut self, state: &RobotState) -> (Pose, Vector6<f64>) {
+        let (scoop, lever) = self.scoop_and_lever_arm(&state.q);
+        (scoop, self.wrench.apply(&Vector6::from(state.tcp_force), &lever))
     }
 
     /// The last joint target sent.
@@ -234,8 +237,7 @@ impl Backend for Ur5eBackend {
         let robot = self.link.receive()?;
         state.joints = robot.q;
         state.joint_velocity = robot.qd;
-        state.pose = self.scoop_pose(&robot.q);
-        state.wrench = self.wrench_of(&robot);
+        (state.pose, state.wrench) = self.pose_and_wrench(&robot);
         state.safety = if robot.emergency_stop() {
             Safety::EmergencyStop
         } else if robot.protective_stop() {

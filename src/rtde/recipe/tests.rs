@@ -3,17 +3,8 @@
 
 use super::*;
 
-/// shovel's register protocol input recipe (design: command, sequence, joint target).
-const INPUTS: &[&str] = &[
-    "input_int_register_24",
-    "input_int_register_25",
-    "input_double_register_24",
-    "input_double_register_25",
-    "input_double_register_26",
-    "input_double_register_27",
-    "input_double_register_28",
-    "input_double_register_29",
-];
+/// shovel's register protocol input recipe: command, sequence, joint target.
+const INPUTS: &[&str] = &crate::robot::program::registers::INPUT_NAMES;
 
 #[test]
 fn offsets_are_the_running_sum_of_field_sizes() {
