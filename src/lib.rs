@@ -32,6 +32,7 @@ pub mod robot;
 pub mod routine;
 pub mod rtde;
 pub mod run;
+pub mod script_test;
 pub mod source;
 pub mod terrain;
 pub mod units;

@@ -9,6 +9,7 @@ use crate::diag::Diagnostic;
 use crate::robot::preflight::{self, Passed};
 use crate::robot::ur5e::Joints;
 use crate::routine::Routine;
+use crate::script_test::TestSpec;
 use std::path::{Path, PathBuf};
 
 /// One script file and the routines in it that checked cleanly.
@@ -17,6 +18,8 @@ pub struct CheckedFile {
     pub path: PathBuf,
     pub module: usize,
     pub routines: Vec<Routine>,
+    /// Its `test` items that checked cleanly.
+    pub tests: Vec<TestSpec>,
 }
 
 /// Every `.dig` file under `paths` (directories recursively, sorted, so output is stable).
@@ -52,11 +55,12 @@ fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
 /// Loads and checks one file; its diagnostics are added to `ws.diagnostics`.
 pub fn check_file(ws: &mut Workspace, path: &Path) -> std::io::Result<CheckedFile> {
     let module = ws.load_path(path)?;
-    let routines = check::check_module(ws, module);
+    let (routines, tests) = check::check_module_items(ws, module);
     Ok(CheckedFile {
         path: path.to_path_buf(),
         module,
         routines,
+        tests,
     })
 }
 

@@ -12,10 +12,12 @@ pub mod routine;
 pub mod scope;
 pub mod stdlib;
 pub mod terrain;
+pub mod test_item;
 pub mod tree;
 
 use crate::diag::Diagnostic;
 use crate::routine::Routine;
+use crate::script_test::TestSpec;
 use scope::Workspace;
 use tree::{Map, Node, NodeKind};
 
@@ -39,12 +41,19 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
 
 /// Checks every item a module defines; returns its routines (those that checked cleanly).
 pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
+    check_module_items(ws, module).0
+}
+
+/// Checks every item a module defines; returns its routines and its tests (those that checked
+/// cleanly).
+pub fn check_module_items(ws: &mut Workspace, module: usize) -> (Vec<Routine>, Vec<TestSpec>) {
     let definitions: Vec<(String, String)> = ws.modules[module]
         .definitions
         .iter()
         .map(|d| (d.kind.name.clone(), d.name.name.clone()))
         .collect();
     let mut routines = Vec::new();
+    let mut tests = Vec::new();
     for (kind, name) in definitions {
         let Some(node) = ws.resolve_item(module, &name) else {
             continue;
@@ -68,12 +77,16 @@ pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
             "terrain" => {
                 terrain::read_terrain(&node, &mut diags);
             }
-            // Tests are read by the test runner.
+            "test" => {
+                if let Some(test) = test_item::read_test(ws, &node) {
+                    tests.push(test);
+                }
+            }
             _ => {}
         }
         ws.diagnostics.append(&mut diags);
     }
-    routines
+    (routines, tests)
 }
 
 /// Names of the routines a module defines, in order.

@@ -105,6 +105,14 @@ pub enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Run the `test` items of scripts (files, or directories recursively) in the simulator.
+    Test {
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// Also write the results as JUnit XML (for CI systems).
+        #[arg(long, value_name = "OUT.xml")]
+        junit: Option<PathBuf>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -11,6 +11,7 @@ pub mod render;
 mod run;
 mod sim;
 mod table;
+mod test;
 
 use args::{Cli, ColorChoice, Command};
 use std::io::IsTerminal;
@@ -91,5 +92,6 @@ pub fn run(cli: Cli) -> i32 {
             output,
         ),
         Command::Emulate { bind, terrain, seed } => emulate::run(bind, &terrain, seed, output),
+        Command::Test { paths, junit } => test::run(&paths, junit.as_deref(), output),
     }
 }

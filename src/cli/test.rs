@@ -1,0 +1,168 @@
+//! `shovel test PATH... [--junit OUT.xml]` (SPEC §4.5, §5): check every file (directories
+//! recursively), run every `test` item in the simulator — tests and their trials in parallel — and
+//! print one block per test with each expectation and what was measured. Exit 1 when a file does
+//! not check, a test fails, or no test was found (a CI job that runs nothing should not pass);
+//! 130 on Ctrl-C.
+
+use super::render::render_text;
+use super::{Output, exit, interrupt};
+use crate::check::scope::Workspace;
+use crate::diag::has_errors;
+use crate::pipeline;
+use crate::script_test::junit::{self, Reported};
+use crate::script_test::run::{Problem, TestRun, run_all};
+use crate::script_test::{TestSpec, Verdict};
+use crate::source::SourceMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
+    let started = Instant::now();
+    let files = match pipeline::collect_scripts(paths) {
+        Ok(files) => files,
+        Err(err) => {
+            eprintln!("error: cannot read the paths given: {err}");
+            return exit::USER;
+        }
+    };
+    let mut ws = Workspace::new();
+    let mut tests: Vec<(String, TestSpec)> = Vec::new();
+    for path in &files {
+        match pipeline::check_file(&mut ws, path) {
+            Ok(checked) => {
+                let file = path.display().to_string();
+                tests.extend(checked.tests.into_iter().map(|t| (file.clone(), t)));
+            }
+            Err(err) => {
+                eprintln!("error: cannot read `{}`: {err}", path.display());
+                return exit::USER;
+            }
+        }
+    }
+    if has_errors(&ws.diagnostics) {
+        let mut diagnostics = std::mem::take(&mut ws.diagnostics);
+        diagnostics.dedup();
+        eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
+        eprintln!("error: the scripts do not check; no test was run");
+        return exit::USER;
+    }
+    if tests.is_empty() {
+        eprintln!(
+            "error: no `test` items in {} file{}",
+            files.len(),
+            if files.len() == 1 { "" } else { "s" }
+        );
+        return exit::USER;
+    }
+    let interrupt = interrupt::catch();
+    let specs: Vec<&TestSpec> = tests.iter().map(|(_, t)| t).collect();
+    let runs = run_all(&specs, &interrupt);
+    let reported: Vec<Reported> = tests
+        .iter()
+        .zip(&runs)
+        .map(|((file, spec), run)| report(&ws.sources, file, spec, run))
+        .collect();
+    for r in &reported {
+        print!("{}", block(r));
+    }
+    let failed = reported.iter().filter(|r| !r.passed).count();
+    let trials: usize = reported.iter().map(|r| r.trials).sum();
+    println!(
+        "{} passed, {failed} failed ({} tests, {trials} trials) in {:.1} s",
+        reported.len() - failed,
+        reported.len(),
+        started.elapsed().as_secs_f64()
+    );
+    let mut code = if failed > 0 { exit::USER } else { exit::OK };
+    if let Some(out) = junit_out {
+        let written = junit::report(&reported)
+            .to_string()
+            .map_err(|e| e.to_string())
+            .and_then(|xml| std::fs::write(out, xml).map_err(|e| e.to_string()));
+        if let Err(err) = written {
+            eprintln!("error: cannot write the JUnit report `{}`: {err}", out.display());
+            code = exit::USER;
+        }
+    }
+    if interrupt.load(Ordering::Relaxed) {
+        eprintln!("interrupted: the tests still running were stopped");
+        return exit::INTERRUPTED;
+    }
+    code
+}
+
+fn report(sources: &SourceMap, file: &str, spec: &TestSpec, run: &TestRun) -> Reported {
+    let source = sources.get(spec.span.file);
+    let (line, col) = source.line_col(spec.span.start as usize);
+    let (summary, detail) = match &run.problem {
+        Some(Problem::Refused(diag)) => (
+            diag.message.clone(),
+            render_text(sources, std::slice::from_ref(diag), false),
+        ),
+        Some(Problem::Trial { seed, message }) => (
+            format!("the trial with seed {seed} failed: {message}"),
+            format!("trial with seed {seed}: {message}\n"),
+        ),
+        Some(Problem::Interrupted) => ("interrupted".to_owned(), "interrupted\n".to_owned()),
+        None => {
+            let failing: Vec<String> = run
+                .verdicts
+                .iter()
+                .filter(|v| !v.holds)
+                .map(|v| format!("{} (measured {})", v.expectation.describe(), measured(v)))
+                .collect();
+            let summary = if failing.is_empty() {
+                "every expectation holds".to_owned()
+            } else {
+                format!("expected {}", failing.join(", "))
+            };
+            (summary, run.verdicts.iter().map(verdict_line).collect())
+        }
+    };
+    Reported {
+        file: file.to_owned(),
+        name: spec.name.clone(),
+        location: format!("{}:{line}:{col}", source.name),
+        passed: run.passed(),
+        summary,
+        detail,
+        trials: run.trials.len(),
+        elapsed: run.elapsed,
+    }
+}
+
+fn measured(v: &Verdict) -> String {
+    if v.measured.is_nan() {
+        "nothing".to_owned()
+    } else {
+        v.expectation.metric.show(v.measured)
+    }
+}
+
+fn verdict_line(v: &Verdict) -> String {
+    format!(
+        "{:<30} measured {:<12} {}\n",
+        v.expectation.describe(),
+        measured(v),
+        if v.holds { "ok" } else { "FAILED" }
+    )
+}
+
+fn block(r: &Reported) -> String {
+    let mut out = format!(
+        "{} {}  ({}, {} trial{}, {:.1} s)\n",
+        if r.passed { "PASS" } else { "FAIL" },
+        r.name,
+        r.location,
+        r.trials,
+        if r.trials == 1 { "" } else { "s" },
+        r.elapsed.as_secs_f64()
+    );
+    for line in r.detail.lines() {
+        out.push_str("    ");
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
