@@ -113,3 +113,39 @@ fn every_dig_example_in_the_readme_checks() {
         );
     }
 }
+
+/// Every routine of the library is exercised by at least one `test` item (SPEC §4.5), so
+/// `shovel test scripts/` in CI covers the whole library: a routine is identified by the file
+/// that defines it and its name, and a test may run a routine of another file (`use`).
+#[test]
+fn every_library_routine_has_a_test() {
+    let files = collect_scripts(&[support::repo().join("scripts")]).expect("scripts/");
+    let mut ws = shovel::check::scope::Workspace::new();
+    let mut defined = Vec::new();
+    let mut tested = std::collections::BTreeSet::new();
+    for file in &files {
+        let checked = shovel::pipeline::check_file(&mut ws, file).expect("readable");
+        for routine in &checked.routines {
+            defined.push((routine.span.file, routine.name.clone()));
+        }
+        for test in &checked.tests {
+            tested.insert((test.routine.span.file, test.routine.name.clone()));
+        }
+    }
+    assert!(
+        ws.diagnostics.is_empty(),
+        "{}",
+        render_text(&ws.sources, &ws.diagnostics, false)
+    );
+    let untested: Vec<String> = defined
+        .iter()
+        .filter(|key| !tested.contains(key))
+        .map(|(file, name)| format!("{} `{name}`", ws.sources.get(*file).name))
+        .collect();
+    assert!(
+        untested.is_empty(),
+        "routines without a test: {}",
+        untested.join(", ")
+    );
+    assert!(tested.len() >= 20, "only {} routines tested", tested.len());
+}
