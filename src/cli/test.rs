@@ -68,10 +68,13 @@ pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
     }
     let failed = reported.iter().filter(|r| !r.passed).count();
     let trials: usize = reported.iter().map(|r| r.trials).sum();
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
     println!(
-        "{} passed, {failed} failed ({} tests, {trials} trials) in {:.1} s",
+        "{} passed, {failed} failed ({} test{}, {trials} trial{}) in {:.1} s",
         reported.len() - failed,
         reported.len(),
+        plural(reported.len()),
+        plural(trials),
         started.elapsed().as_secs_f64()
     );
     let mut code = if failed > 0 { exit::USER } else { exit::OK };
