@@ -20,6 +20,7 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
     };
     let mut ws = Workspace::new();
     let mut routine_count = 0;
+    let mut test_count = 0;
     let mut io_errors = Vec::new();
     for path in &files {
         let checked = match pipeline::check_file(&mut ws, path) {
@@ -30,6 +31,11 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
             }
         };
         routine_count += crate::check::routine_names(&ws, checked.module).len();
+        test_count += ws.modules[checked.module]
+            .definitions
+            .iter()
+            .filter(|d| d.kind.name == "test")
+            .count();
         for routine in &checked.routines {
             if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
                 ws.diagnostics.push(diag);
@@ -50,10 +56,11 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
                 eprintln!("error: {err}");
             }
             eprintln!(
-                "checked {} file{}, {routine_count} routine{}: {errors} error{}, {warnings} warning{}",
+                "checked {} file{}, {routine_count} routine{}, {test_count} test{}: {errors} error{}, {warnings} warning{}",
                 files.len(),
                 plural(files.len()),
                 plural(routine_count),
+                plural(test_count),
                 plural(errors),
                 plural(warnings)
             );
@@ -62,6 +69,7 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
             let report = json!({
                 "files": files.len(),
                 "routines": routine_count,
+                "tests": test_count,
                 "errors": errors,
                 "warnings": warnings,
                 "diagnostics": diagnostics.iter().map(|d| to_json(&ws.sources, d)).collect::<Vec<_>>(),
