@@ -158,6 +158,7 @@ fn record_ticks_10000(bencher: divan::Bencher) {
         controller: "raic_paper".into(),
         terrain: "gravel".into(),
         seed: 0,
+        pstop_limits: None,
     };
     bencher.bench_local(|| {
         let mut recorder = Recorder::create(&path, &info).expect("create");

@@ -50,6 +50,7 @@ fn info() -> RunInfo {
         controller: r#"{"kind":"raic"}"#.into(),
         terrain: "pebbles".into(),
         seed: 42,
+        pstop_limits: None,
     }
 }
 

@@ -51,6 +51,8 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
             controller: format!("{:?}", routine.controller),
             terrain: format!("robot at {}", request.robot),
             seed: 0,
+            // The robot's own safety configuration decides its P-stops.
+            pstop_limits: None,
         };
         (path, info)
     });

@@ -8,7 +8,7 @@ use super::render::render_text;
 use super::{Output, exit, interrupt, load, table};
 use crate::check::{controller::read_controller, terrain::read_terrain};
 use crate::pipeline;
-use crate::record::{Recorder, RunInfo};
+use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
@@ -60,6 +60,10 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
                 controller: format!("{:?}", routine.controller),
                 terrain: format!("{terrain:?}"),
                 seed: request.seed,
+                pstop_limits: Some(PstopLimits {
+                    force: routine.cell.force_limit,
+                    torque: routine.cell.torque_limit,
+                }),
             };
             match Recorder::create(path, &info) {
                 Ok(recorder) => Some(recorder),

@@ -104,7 +104,7 @@ impl Stage {
 }
 
 /// What the run is: written into the metadata record `shovel`.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RunInfo {
     pub routine: String,
     /// The routine's `.dig` source text.
@@ -114,12 +114,36 @@ pub struct RunInfo {
     /// The terrain (`pebbles`, …), or the robot's host for a run on the UR5e.
     pub terrain: String,
     pub seed: u64,
+    /// The P-stop limits the run was held to, when shovel knows them: the simulated cell's
+    /// (SPEC §3.3). `None` on the robot, whose own safety configuration decides. `shovel plot`
+    /// draws them over the recorded wrench.
+    pub pstop_limits: Option<PstopLimits>,
 }
+
+/// The protective-stop thresholds on the norms of the force and the torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PstopLimits {
+    /// |f_trans| limit (N).
+    pub force: f64,
+    /// |f_rot| limit (N·m).
+    pub torque: f64,
+}
+
+/// Metadata keys of [`PstopLimits`] (values in N and N·m, full precision).
+pub const FORCE_LIMIT_KEY: &str = "force_limit_n";
+pub const TORQUE_LIMIT_KEY: &str = "torque_limit_nm";
 
 impl RunInfo {
     /// The `shovel` metadata record, every value a string: `routine`, `source`, `controller`,
-    /// `terrain`, `seed`, `version` (the shovel version), `dt_ns` and a note on `time`.
+    /// `terrain`, `seed`, `version` (the shovel version), `dt_ns`, a note on `time`, and
+    /// `force_limit_n` / `torque_limit_nm` when the P-stop limits are known.
     pub fn metadata(&self) -> BTreeMap<String, String> {
+        let limits = self.pstop_limits.iter().flat_map(|l| {
+            [
+                (FORCE_LIMIT_KEY, l.force.to_string()),
+                (TORQUE_LIMIT_KEY, l.torque.to_string()),
+            ]
+        });
         let fields = [
             ("routine", self.routine.clone()),
             ("source", self.source.clone()),
@@ -133,7 +157,11 @@ impl RunInfo {
                 "log_time = publish_time = tick · dt_ns since the run's start".to_owned(),
             ),
         ];
-        fields.into_iter().map(|(k, v)| (k.to_owned(), v)).collect()
+        fields
+            .into_iter()
+            .chain(limits)
+            .map(|(k, v)| (k.to_owned(), v))
+            .collect()
     }
 }
 
@@ -342,6 +370,24 @@ mod tests {
         for key in ["source", "controller", "terrain", "dt_ns"] {
             assert!(metadata.contains_key(key), "{key}");
         }
+        assert!(
+            !metadata.contains_key(FORCE_LIMIT_KEY),
+            "no limits given, none written"
+        );
+    }
+
+    #[test]
+    fn metadata_carries_the_pstop_limits_when_known() {
+        let info = RunInfo {
+            pstop_limits: Some(PstopLimits {
+                force: 60.0,
+                torque: 12.5,
+            }),
+            ..RunInfo::default()
+        };
+        let metadata = info.metadata();
+        assert_eq!(metadata[FORCE_LIMIT_KEY].parse::<f64>(), Ok(60.0));
+        assert_eq!(metadata[TORQUE_LIMIT_KEY].parse::<f64>(), Ok(12.5));
     }
 
     #[test]
