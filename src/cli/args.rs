@@ -105,6 +105,18 @@ pub enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Draw a routine's side and top views (a `.dig` file) or a recorded run's traces (MCAP).
+    Plot {
+        /// A `.dig` script or an MCAP recording (`sim --record`, `run --record`).
+        #[arg(value_name = "FILE|REC.mcap")]
+        file: PathBuf,
+        /// The routine to draw (for a `.dig` file; may be omitted when the file has one).
+        #[arg(long)]
+        routine: Option<String>,
+        /// The SVG file to write.
+        #[arg(short, long, value_name = "OUT.svg")]
+        output: PathBuf,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

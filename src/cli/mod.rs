@@ -7,6 +7,7 @@ mod emulate;
 mod interrupt;
 mod load;
 mod plan;
+mod plot;
 pub mod render;
 mod run;
 mod sim;
@@ -91,5 +92,10 @@ pub fn run(cli: Cli) -> i32 {
             output,
         ),
         Command::Emulate { bind, terrain, seed } => emulate::run(bind, &terrain, seed, output),
+        Command::Plot {
+            file,
+            routine,
+            output: out,
+        } => plot::run(&file, routine.as_deref(), &out, output),
     }
 }
