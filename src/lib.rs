@@ -14,6 +14,8 @@
 //!   codec ([`rtde::codec`]) under a blocking client.
 //! - **emulator** ([`emulate::Emulator::start`]): a virtual UR5e serving RTDE, the dashboard and
 //!   the script ports, backed by the terrain simulator, so the robot path runs in tests.
+//! - **plot** ([`plot::routine`], [`plot::traces`]): a routine's side and top views and a
+//!   recording's traces, as SVG.
 //!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 

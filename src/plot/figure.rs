@@ -48,6 +48,16 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Reference lines across the panel (limits, the P-stop).
     pub rules: Vec<Rule>,
+    /// Where the legend goes: the corner the data leaves free.
+    pub legend: Corner,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Corner {
+    UpperLeft,
+    UpperRight,
+    LowerLeft,
+    LowerRight,
 }
 
 impl Panel {
@@ -62,6 +72,7 @@ impl Panel {
             outlines: Vec::new(),
             series: Vec::new(),
             rules: Vec::new(),
+            legend: Corner::UpperRight,
         }
     }
 

@@ -7,7 +7,7 @@
 //! tint (translucent) and stroked with a `<polyline>` of the same colour.
 
 use super::error::PlotError;
-use super::figure::{Direction, Figure, Panel};
+use super::figure::{Corner, Direction, Figure, Panel};
 use super::style::{self, Rgb};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -182,7 +182,12 @@ fn draw_panel<DB: DrawingBackend>(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(match panel.legend {
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+        })
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(0xaa, 0xaa, 0xaa))
         .label_font((FONT, 12))

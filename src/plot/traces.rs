@@ -3,7 +3,7 @@
 //! diagonals of the RAIC gains D (feedforward) and F (feedback) — with the phases shaded and a
 //! P-stop (or E-stop) marked in every panel. Input: a [`Recording`] read back from MCAP.
 
-use super::figure::{Axis, Band, Direction, Figure, Panel, Rule, Series, decimate, padded_range};
+use super::figure::{Axis, Band, Corner, Direction, Figure, Panel, Rule, Series, decimate, padded_range};
 use super::recording::{Event, Recording};
 use super::style;
 use crate::compile::trajectory::DT;
@@ -56,6 +56,12 @@ pub fn figure(recording: &Recording, name: &str) -> Figure {
             panel.series.push(if dashed { series.dashed() } else { series });
         }
         panel.y.range = fit_series(&panel, 0.005);
+        // The edge moves along x and down in z from the upper left; y starts at the entry's.
+        panel.legend = if axis == 1 {
+            Corner::LowerLeft
+        } else {
+            Corner::UpperRight
+        };
         panels.push(panel);
     }
 
@@ -90,6 +96,8 @@ pub fn figure(recording: &Recording, name: &str) -> Figure {
                 color: style::LIMIT,
             });
         }
+        // The wrench grows from zero as the scoop bites.
+        panel.legend = Corner::UpperLeft;
         let peak = panel.series[0].max_y().max(limit.unwrap_or(0.0));
         panel.y.range = 0.0..if peak.is_finite() && peak > 0.0 {
             peak * 1.1
@@ -108,6 +116,8 @@ pub fn figure(recording: &Recording, name: &str) -> Figure {
                 range: -0.05..1.05,
             },
         );
+        // Gains start at 1 and fall under load.
+        panel.legend = Corner::LowerLeft;
         for (axis, label) in AXES.iter().enumerate() {
             let points: Vec<(f64, f64)> = recording
                 .gains
