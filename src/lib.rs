@@ -15,6 +15,9 @@
 //! - **emulator** ([`emulate::Emulator::start`]): a virtual UR5e serving RTDE, the dashboard and
 //!   the script ports, backed by the terrain simulator, so the robot path runs in tests.
 //!
+//! - **sweep** ([`sweep`]): a routine's parameters over a grid of values × terrains × trials,
+//!   in parallel, to a CSV and a Fig. 4-style SVG.
+//!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
 pub mod backend;
@@ -33,5 +36,6 @@ pub mod routine;
 pub mod rtde;
 pub mod run;
 pub mod source;
+pub mod sweep;
 pub mod terrain;
 pub mod units;
