@@ -105,6 +105,60 @@ pub enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Sweep a routine's parameters over values × terrains × trials, in parallel: a CSV row per
+    /// trial and a Fig. 4-style SVG (`shovel sweep merge DIR...` combines shards).
+    Sweep(SweepArgs),
+}
+
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+    /// The script.
+    #[arg(required = true)]
+    pub file: Option<PathBuf>,
+    /// The routine to sweep (may be omitted when the file has one).
+    #[arg(long)]
+    pub routine: Option<String>,
+    /// A dotted path into the routine and its values, dig values split at top-level commas
+    /// (`swivel.amplitude=pi/16 rad,pi/8 rad`); several `--set` make a full grid.
+    #[arg(long = "set", value_name = "KEY=V1,V2,...", required = true)]
+    pub set: Vec<String>,
+    /// The routine run as the `baseline` setting (default: the swept routine as written).
+    #[arg(long, value_name = "ROUTINE")]
+    pub baseline: Option<String>,
+    /// Comma-separated terrains: stdlib or script terrains, or overrides.
+    #[arg(long, default_value = "pebbles", value_name = "T1,T2,...")]
+    pub terrain: String,
+    /// Run every setting with this controller instead of the routine's (a name or an override).
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Trials per setting and terrain; trial k uses seed S + k.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..))]
+    pub trials: u32,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Where results.csv, sweep.json and volume.svg go (default `sweep-ROUTINE`, or
+    /// `sweep-ROUTINE-K-of-N` for a shard).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run only the K-th of N slices of the jobs (1-based; job index mod N = K − 1).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::sweep::jobs::Shard>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Combine the shards of one sweep into one results file and figure; refuses shards of
+    /// different sweeps and missing or duplicated shards or jobs.
+    Merge {
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Where the merged sweep goes (default `sweep-ROUTINE`).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

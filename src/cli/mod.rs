@@ -10,6 +10,7 @@ mod plan;
 pub mod render;
 mod run;
 mod sim;
+mod sweep;
 mod table;
 
 use args::{Cli, ColorChoice, Command};
@@ -91,5 +92,6 @@ pub fn run(cli: Cli) -> i32 {
             output,
         ),
         Command::Emulate { bind, terrain, seed } => emulate::run(bind, &terrain, seed, output),
+        Command::Sweep(args) => sweep::run(&args, output),
     }
 }

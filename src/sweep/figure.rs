@@ -138,6 +138,52 @@ fn bar_value<'a>(observations: impl Iterator<Item = &'a Observation>) -> BarValu
     }
 }
 
+/// The figure as a table for the terminal: a row per setting, a column per terrain, each cell
+/// the bar's mean ± sd (cm³, P-stops as 0) and its P-stop count.
+pub fn summary(figure: &Figure) -> String {
+    let Some(first) = figure.panels.first() else {
+        return String::new();
+    };
+    let cell = |value: &BarValue| match *value {
+        BarValue::Refused => "refused".to_owned(),
+        BarValue::Missing => "—".to_owned(),
+        BarValue::Ran {
+            volume,
+            trials,
+            pstops,
+        } => {
+            let stops = if pstops > 0 {
+                format!(" P {pstops}/{trials}")
+            } else {
+                String::new()
+            };
+            format!("{:.0} ± {:.0}{stops}", volume.mean, volume.sd)
+        }
+    };
+    let mut rows: Vec<Vec<String>> = vec![
+        std::iter::once("setting".to_owned())
+            .chain(figure.panels.iter().map(|p| p.terrain.clone()))
+            .collect(),
+    ];
+    for (s, bar) in first.bars.iter().enumerate() {
+        let mut row = vec![bar.label.clone()];
+        row.extend(figure.panels.iter().map(|p| p.bars.get(s).map_or_else(String::new, |b| cell(&b.value))));
+        rows.push(row);
+    }
+    let width = |c: usize| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..rows[0].len()).map(width).collect();
+    let mut out = String::from("volume (cm³, mean ± sd, a P-stop counts as 0):\n");
+    for row in &rows {
+        let line: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(text, w)| format!("{text}{}", " ".repeat(w - text.chars().count())))
+            .collect();
+        out.push_str(&format!("  {}\n", line.join("   ").trim_end()));
+    }
+    out
+}
+
 /// The smallest 1, 2 or 5 × 10^k at or above `value` (at least 1), for a readable axis top.
 pub fn nice_ceiling(value: f64) -> f64 {
     if !(value.is_finite() && value > 1.0) {
@@ -191,6 +237,9 @@ mod tests {
         assert!((volume.sd - 5200f64.sqrt()).abs() < 1e-9);
         assert!(!fig.panels[0].bars[1].baseline);
         assert!(fig.caption.contains("counts as 0"));
+        let text = summary(&fig);
+        assert!(text.contains("baseline   80 ± 72 P 1/3"), "{text}");
+        assert!(text.contains("pi/8 rad   50 ± 0"), "{text}");
     }
 
     #[test]

@@ -48,8 +48,7 @@ pub fn table(axes: &[Axis], prepared: &[Prepared], terrains: &[String], seed: u6
 }
 
 /// The figure's title: what was swept, over which routine.
-pub fn title(axes: &[Axis], routine: &str, baseline: &str) -> String {
-    let keys: Vec<&str> = axes.iter().map(|a| a.key.as_str()).collect();
+pub fn title(keys: &[String], routine: &str, baseline: &str) -> String {
     format!(
         "{} of routine `{routine}` (baseline `{baseline}`)",
         if keys.is_empty() {

@@ -18,7 +18,7 @@ pub fn render(figure: &Figure) -> Result<String, String> {
     let bars = figure.panels.iter().map(|p| p.bars.len()).max().unwrap_or(1).max(1);
     let panel_width = (90 + 78 * bars as u32).max(260);
     let width = panel_width * figure.panels.len().max(1) as u32;
-    let caption = wrap(&figure.caption, (width / 7) as usize);
+    let caption = wrap(&figure.caption, (width / 6) as usize);
     let height = TITLE_HEIGHT + PANEL_HEIGHT + CAPTION_LINE * caption.len() as u32 + 12;
     let mut svg = String::new();
     draw(figure, &caption, (width, height), &mut svg).map_err(|e| e.to_string())?;
@@ -60,6 +60,8 @@ fn draw(
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(0)
+            .max_light_lines(1)
+            .y_label_formatter(&|v| format!("{v:.0}"))
             .y_desc("volume (cm³)")
             .draw()?;
         for (i, bar) in panel.bars.iter().enumerate() {

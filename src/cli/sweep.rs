@@ -1,0 +1,296 @@
+//! `shovel sweep FILE --routine R --set KEY=V1,V2,... [--set ...] [--baseline B] [--terrain
+//! T1,T2] [--controller C] [--trials N] [--seed S] [--out DIR] [--shard K/N]` and `shovel sweep
+//! merge DIR... [--out DIR]` (SPEC §5): the edge of [`crate::sweep`] — read the script and the
+//! flags, report checker errors (exit 1) and preflight refusals (recorded, the sweep goes on),
+//! show a progress bar, write `results.csv`, `sweep.json` and `volume.svg`. Exit 0 when every job
+//! ran (P-stops and refused settings are results), 1 when a trial could not run or a file could
+//! not be written, 130 on Ctrl-C after writing what finished.
+
+use super::args::{SweepArgs, SweepCommand};
+use super::render::render_text;
+use super::{Output, exit, interrupt, load};
+use crate::check::{self, controller::read_controller, terrain::read_terrain};
+use crate::diag::{has_errors, suggest};
+use crate::sweep::jobs::{Plan, Shard};
+use crate::sweep::manifest::{AxisRecord, Manifest, fnv64};
+use crate::sweep::merge::{Part, merge};
+use crate::sweep::results::{self, Outcome, Table};
+use crate::sweep::runner::{self, Run};
+use crate::sweep::{self, FIGURE_FILE, figure, grid, settings, svg};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+
+pub fn run(args: &SweepArgs, output: Output) -> i32 {
+    match &args.command {
+        Some(SweepCommand::Merge { dirs, out }) => run_merge(dirs, out.as_deref()),
+        None => run_sweep(args, output),
+    }
+}
+
+fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
+    let Some(file) = args.file.as_deref() else {
+        eprintln!("error: `shovel sweep` needs a script");
+        return exit::USAGE;
+    };
+    let axes = match grid::parse_axes(&args.set) {
+        Ok(axes) => axes,
+        Err(err) => {
+            eprintln!("error: {err}");
+            return exit::USAGE;
+        }
+    };
+    let mut loaded = match load::routine(file, args.routine.as_deref(), output) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
+    };
+    let routine_name = loaded.routine.name.clone();
+    let baseline_name = args.baseline.clone().unwrap_or_else(|| routine_name.clone());
+    let names = check::routine_names(&loaded.ws, loaded.module);
+    if !names.contains(&baseline_name) {
+        let hint = suggest(&baseline_name, names.iter().map(String::as_str))
+            .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
+        eprintln!(
+            "error: `--baseline {baseline_name}`: `{}` has no routine `{baseline_name}`{hint}",
+            file.display()
+        );
+        return exit::USAGE;
+    }
+    let controller = match &args.controller {
+        Some(text) => {
+            let read = |node: &check::tree::Node, diags: &mut Vec<_>| {
+                read_controller(node, diags).map(|_| node.clone())
+            };
+            match loaded.named("--controller", text, "controller", output, read) {
+                Ok(node) => Some(node),
+                Err(code) => return code,
+            }
+        }
+        None => None,
+    };
+    let terrain_texts: Vec<String> = grid::split_top_level(&args.terrain)
+        .into_iter()
+        .map(str::to_owned)
+        .collect();
+    let mut terrains = Vec::with_capacity(terrain_texts.len());
+    for (i, text) in terrain_texts.iter().enumerate() {
+        let origin = grid::origin("--terrain", i, terrain_texts.len());
+        match loaded.named(&origin, text, "terrain", output, read_terrain) {
+            Ok(terrain) => terrains.push(terrain),
+            Err(code) => return code,
+        }
+    }
+    let ws = &mut loaded.ws;
+    let module = loaded.module;
+    let (Some(swept), Some(baseline)) = (
+        check::routine_tree(ws, module, &routine_name),
+        check::routine_tree(ws, module, &baseline_name),
+    ) else {
+        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
+        return exit::USER;
+    };
+    let before = ws.diagnostics.len();
+    let built = settings::build(ws, module, &swept, &baseline, controller.as_ref(), &axes);
+    let new = &ws.diagnostics[before..];
+    if !new.is_empty() {
+        eprint!("{}", render_text(&ws.sources, new, output.color));
+    }
+    let Some(settings) = built.filter(|_| !has_errors(new)) else {
+        return exit::USER;
+    };
+    let source = ws.sources.get(loaded.routine.span.file).text.clone();
+
+    let prepared = runner::prepare(settings);
+    for p in &prepared {
+        if let Err(diag) = &p.trajectory {
+            eprintln!(
+                "setting `{}` is refused by preflight; its rows are recorded as `refused`:",
+                p.setting.label
+            );
+            eprint!("{}", render_text(&ws.sources, std::slice::from_ref(diag), output.color));
+        }
+    }
+    let plan = Plan {
+        settings: prepared.len(),
+        terrains: terrains.len(),
+        trials: args.trials,
+    };
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let dir = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(if shard == Shard::WHOLE {
+            format!("sweep-{routine_name}")
+        } else {
+            format!("sweep-{routine_name}-{}-of-{}", shard.index, shard.count)
+        })
+    });
+    if let Err(err) = std::fs::create_dir_all(&dir) {
+        eprintln!("error: cannot create `{}`: {err}", dir.display());
+        return exit::USER;
+    }
+    let mut manifest = Manifest {
+        shovel: env!("CARGO_PKG_VERSION").to_owned(),
+        file: file.display().to_string(),
+        source_fnv64: fnv64(&source),
+        routine: routine_name.clone(),
+        baseline: baseline_name,
+        controller: args.controller.clone(),
+        axes: axes
+            .iter()
+            .map(|a| AxisRecord {
+                key: a.key.clone(),
+                values: a.values.clone(),
+            })
+            .collect(),
+        settings: prepared.iter().map(|p| p.setting.label.clone()).collect(),
+        terrains: terrain_texts.clone(),
+        trials: args.trials,
+        seed: args.seed,
+        jobs: plan.len(),
+        shard,
+        complete: false,
+    };
+
+    let todo = plan.jobs(shard).count();
+    let bar = progress_bar(todo as u64);
+    let interrupt = interrupt::catch();
+    let on_done = || bar.inc(1);
+    let done = runner::run(
+        &prepared,
+        &Run {
+            plan,
+            shard,
+            terrains: &terrains,
+            seed: args.seed,
+            interrupt: &interrupt,
+            on_done: &on_done,
+        },
+    );
+    bar.finish_and_clear();
+    let interrupted = interrupt.load(Ordering::Relaxed);
+    manifest.complete = done.len() == todo;
+
+    let mut code = exit::OK;
+    for (job, outcome) in &done {
+        let problem = match outcome {
+            Outcome::Error(message) => Some(message.clone()),
+            Outcome::Ran(m) if matches!(m.ending, "guard" | "failed") => {
+                Some(format!("the trial ended in `{}`", m.ending))
+            }
+            _ => None,
+        };
+        if let Some(problem) = problem {
+            eprintln!(
+                "error: job {} (setting `{}`, terrain `{}`, seed {}): {problem}",
+                job.index,
+                prepared[job.setting].setting.label,
+                terrain_texts[job.terrain],
+                job.seed(args.seed)
+            );
+            code = exit::USER;
+        }
+    }
+    let table = sweep::table(&axes, &prepared, &terrain_texts, args.seed, &done);
+    let written = write_results(&dir, &manifest, &table, shard == Shard::WHOLE);
+    if let Err(message) = written {
+        eprintln!("error: {message}");
+        code = exit::USER;
+    }
+    if interrupted {
+        eprintln!(
+            "interrupted: {} of {todo} trials finished and are written to `{}`",
+            done.len(),
+            dir.display()
+        );
+        return exit::INTERRUPTED;
+    }
+    code
+}
+
+/// A bar with the ETA on stderr; hidden when stderr is not a terminal (CI logs, pipes).
+fn progress_bar(len: u64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} [{wide_bar}] {pos}/{len} trials, ETA {eta}") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Writes the CSV, the manifest and (for a whole sweep) the figure; prints the summary.
+fn write_results(dir: &Path, manifest: &Manifest, table: &Table, with_figure: bool) -> Result<(), String> {
+    let csv = dir.join(results::FILE);
+    table.write(&csv).map_err(|e| e.to_string())?;
+    manifest.write(dir).map_err(|e| e.to_string())?;
+    let mut wrote = vec![format!("`{}` ({} rows)", csv.display(), table.rows.len())];
+    if with_figure {
+        let fig = build_figure(manifest, table, &csv)?;
+        let path = dir.join(FIGURE_FILE);
+        let text = svg::render(&fig).map_err(|e| format!("cannot draw the figure: {e}"))?;
+        std::fs::write(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        wrote.push(format!("`{}`", path.display()));
+        print!("{}", figure::summary(&fig));
+    } else {
+        wrote.push(format!(
+            "shard {}: merge the shards with `shovel sweep merge` for the figure",
+            manifest.shard
+        ));
+    }
+    eprintln!("wrote {}", wrote.join(", "));
+    Ok(())
+}
+
+fn build_figure(manifest: &Manifest, table: &Table, csv: &Path) -> Result<figure::Figure, String> {
+    let observations = table
+        .observations(&manifest.plan(), csv)
+        .map_err(|e| e.to_string())?;
+    let keys: Vec<String> = manifest.axes.iter().map(|a| a.key.clone()).collect();
+    Ok(figure::figure(
+        &sweep::title(&keys, &manifest.routine, &manifest.baseline),
+        &manifest.settings,
+        &manifest.terrains,
+        &observations,
+    ))
+}
+
+fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> i32 {
+    let mut parts = Vec::with_capacity(dirs.len());
+    for dir in dirs {
+        let part = Manifest::read(dir).map_err(|e| e.to_string()).and_then(|manifest| {
+            let table = Table::read(&dir.join(results::FILE)).map_err(|e| e.to_string())?;
+            Ok(Part {
+                dir: dir.clone(),
+                manifest,
+                table,
+            })
+        });
+        match part {
+            Ok(part) => parts.push(part),
+            Err(message) => {
+                eprintln!("error: {message}");
+                return exit::USER;
+            }
+        }
+    }
+    let (manifest, table) = match merge(&parts) {
+        Ok(merged) => merged,
+        Err(err) => {
+            eprintln!("error: cannot merge: {err}");
+            return exit::USER;
+        }
+    };
+    let dir = out.map_or_else(|| PathBuf::from(format!("sweep-{}", manifest.routine)), Path::to_path_buf);
+    if let Err(err) = std::fs::create_dir_all(&dir) {
+        eprintln!("error: cannot create `{}`: {err}", dir.display());
+        return exit::USER;
+    }
+    match write_results(&dir, &manifest, &table, true) {
+        Ok(()) => exit::OK,
+        Err(message) => {
+            eprintln!("error: {message}");
+            exit::USER
+        }
+    }
+}
