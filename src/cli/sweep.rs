@@ -30,6 +30,8 @@ pub fn run(args: &SweepArgs, output: Output) -> i32 {
 }
 
 fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
+    // Caught from the start: Ctrl-C while checking still ends in a written (empty) result.
+    let interrupt = interrupt::catch();
     let Some(file) = args.file.as_deref() else {
         eprintln!("error: `shovel sweep` needs a script");
         return exit::USAGE;
@@ -153,7 +155,6 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
 
     let todo = plan.jobs(shard).count();
     let bar = progress_bar(todo as u64);
-    let interrupt = interrupt::catch();
     let on_done = || bar.inc(1);
     let done = runner::run(
         &prepared,

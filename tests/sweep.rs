@@ -1,0 +1,286 @@
+//! `shovel sweep` and `shovel sweep merge` as users and CI run them (SPEC §5): a CSV row per
+//! trial with the swept values and the resolved parameters, a figure that parses as SVG,
+//! settings refused by preflight recorded while the sweep goes on, values checked like the
+//! language, shards that merge back into exactly the unsharded run, merges that refuse
+//! shards that do not belong together, and Ctrl-C writing what finished. The routine is short
+//! and the trials few, so the whole file runs in seconds in a debug build.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+const SHORT: &str = "tests/fixtures/sweep/short.dig";
+
+fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(args)
+        .current_dir(support::repo())
+        .output()
+        .expect("run shovel")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh, empty directory for one test's output.
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shovel-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn read_csv(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(dir.join("results.csv")).expect("results.csv");
+    let header = reader.headers().expect("header").iter().map(String::from).collect();
+    let rows = reader
+        .records()
+        .map(|r| r.expect("row").iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn column<'a>(header: &[String], rows: &'a [Vec<String>], name: &str) -> Vec<&'a str> {
+    let at = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column `{name}`"));
+    rows.iter().map(|r| r[at].as_str()).collect()
+}
+
+/// The amplitude sweep of the short routine: baseline + 2 levels (+ extra flags).
+fn amplitude_sweep(out: &Path, extra: &[&str]) -> Output {
+    let mut args: Vec<String> = [
+        "sweep",
+        SHORT,
+        "--routine",
+        "short_swivel",
+        "--baseline",
+        "short",
+        "--set",
+        "swivel.amplitude=pi/16 rad, pi/8 rad",
+        "--terrain",
+        "pebbles,gravel",
+        "--trials",
+        "2",
+        "--seed",
+        "7",
+        "--out",
+    ]
+    .map(String::from)
+    .to_vec();
+    args.push(out.display().to_string());
+    args.extend(extra.iter().map(|s| (*s).to_owned()));
+    shovel(&args)
+}
+
+#[test]
+fn a_sweep_writes_a_row_per_trial_with_values_metrics_and_parameters_and_a_figure() {
+    let dir = temp("rows");
+    let out = amplitude_sweep(&dir, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let (header, rows) = read_csv(&dir);
+    // (baseline + 2 levels) × 2 terrains × 2 trials.
+    assert_eq!(rows.len(), 12);
+    assert_eq!(column(&header, &rows, "job"), (0..12).map(|j| j.to_string()).collect::<Vec<_>>());
+    let settings = column(&header, &rows, "setting");
+    assert_eq!(&settings[..4], ["baseline"; 4]);
+    assert_eq!(&settings[4..8], ["pi/16 rad"; 4]);
+    // Trial k has seed S + k for every setting and terrain.
+    let seeds = column(&header, &rows, "seed");
+    let trials = column(&header, &rows, "trial");
+    for (seed, trial) in seeds.iter().zip(&trials) {
+        assert_eq!(seed.parse::<u64>().ok(), trial.parse::<u64>().ok().map(|k| 7 + k));
+    }
+    // The swept value as written and in SI, and the resolved routine's own parameter agree.
+    let si = column(&header, &rows, "swivel.amplitude_si");
+    let resolved = column(&header, &rows, "swivel_amplitude_rad");
+    assert_eq!(si[8].parse::<f64>().ok(), Some(std::f64::consts::PI / 8.0));
+    assert_eq!(si[8], resolved[8]);
+    assert_eq!(si[0], "", "the baseline has no swept value");
+    assert_eq!(resolved[0], "", "and its swivel is off");
+    assert_eq!(column(&header, &rows, "penetrate_depth_m")[0], "0.03");
+    for name in ["volume_cm3", "pstop", "completion", "peak_force_n", "peak_torque_nm", "duration_s"] {
+        assert!(
+            column(&header, &rows, name).iter().all(|v| !v.is_empty()),
+            "`{name}` is filled for every trial that ran"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.join("volume.svg")).expect("volume.svg");
+    let doc = roxmltree::Document::parse(&svg).expect("the figure is XML");
+    let texts: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(|t| t.trim().to_owned()))
+        .collect();
+    for wanted in ["pebbles", "gravel", "baseline", "pi/16 rad", "pi/8 rad"] {
+        assert!(texts.iter().any(|t| t == wanted), "the figure shows `{wanted}`: {texts:?}");
+    }
+    // The terminal summary: a row per setting.
+    let summary = text(&out.stdout);
+    assert!(summary.lines().any(|l| l.trim_start().starts_with("pi/8 rad")), "{summary}");
+}
+
+#[test]
+fn a_setting_refused_by_preflight_is_reported_and_recorded_and_the_sweep_goes_on() {
+    let dir = temp("refused");
+    let out = shovel(&[
+        "sweep",
+        SHORT,
+        "--routine",
+        "short_swivel",
+        "--set",
+        "swivel.amplitude=pi/16 rad, 1.5 rad",
+        "--trials",
+        "1",
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("setting `1.5 rad` is refused by preflight"), "{stderr}");
+    assert!(stderr.contains("preflight refuses routine `short_swivel`"), "{stderr}");
+    let (header, rows) = read_csv(&dir);
+    assert_eq!(rows.len(), 3);
+    let endings = column(&header, &rows, "ending");
+    // The baseline and the first level ran (a held load may leave them `settle_timeout`).
+    assert!(endings[..2].iter().all(|e| ["completed", "settle_timeout"].contains(e)), "{endings:?}");
+    assert_eq!(endings[2], "refused");
+    assert_eq!(column(&header, &rows, "volume_cm3")[2], "");
+    let svg = std::fs::read_to_string(dir.join("volume.svg")).expect("volume.svg");
+    assert!(svg.contains(">\nrefused\n<") || svg.contains(">refused<"), "the figure marks it");
+}
+
+#[test]
+fn a_value_the_language_refuses_is_a_diagnostic_in_the_set_text() {
+    let dir = temp("bad-value");
+    let out = shovel(&[
+        "sweep",
+        SHORT,
+        "--routine",
+        "short_swivel",
+        "--set",
+        "swivel.amplitude=pi/16 rad, 2 cm",
+        "--out",
+        &dir.display().to_string(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("--set swivel.amplitude (value 2)"), "{stderr}");
+    assert!(stderr.contains("2 cm"), "the excerpt shows the value: {stderr}");
+    assert!(!dir.exists(), "nothing ran, nothing was written");
+}
+
+#[test]
+fn malformed_flags_are_usage_errors() {
+    for args in [
+        ["--set", "swivel.amplitude"],
+        ["--shard", "0/2"],
+        ["--baseline", "shrot"],
+    ] {
+        let mut all = vec!["sweep", SHORT, "--routine", "short"];
+        if args[0] != "--set" {
+            all.extend(["--set", "dive.curve=0.5"]);
+        }
+        all.extend(args);
+        let out = shovel(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+    }
+    let out = shovel(&["sweep", SHORT, "--routine", "short", "--set", "dive.curve=0.5", "--baseline", "shrot"]);
+    assert!(text(&out.stderr).contains("did you mean `short`?"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_row_for_row() {
+    let whole = temp("whole");
+    let out = amplitude_sweep(&whole, &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let shards: Vec<PathBuf> = (1..=3).map(|k| temp(&format!("shard-{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        let shard = format!("{}/3", k + 1);
+        let out = amplitude_sweep(dir, &["--shard", &shard]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let (_, rows) = read_csv(dir);
+        assert_eq!(rows.len(), 4, "shard {shard} holds every third job");
+    }
+    let merged = temp("merged");
+    let mut args: Vec<String> = vec!["sweep".into(), "merge".into()];
+    args.extend(shards.iter().rev().map(|d| d.display().to_string()));
+    args.extend(["--out".into(), merged.display().to_string()]);
+    let out = shovel(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let read = |dir: &Path, file: &str| std::fs::read_to_string(dir.join(file)).expect(file);
+    assert_eq!(read(&merged, "results.csv"), read(&whole, "results.csv"));
+    assert_eq!(read(&merged, "volume.svg"), read(&whole, "volume.svg"));
+}
+
+#[test]
+fn merge_refuses_missing_duplicated_and_foreign_shards() {
+    let a = temp("m1");
+    let b = temp("m2");
+    let other = temp("m2-other-seed");
+    for (dir, shard, seed) in [(&a, "1/2", "7"), (&b, "2/2", "7"), (&other, "2/2", "8")] {
+        let out = shovel(&[
+            "sweep",
+            SHORT,
+            "--routine",
+            "short",
+            "--set",
+            "dive.curve=0.5",
+            "--trials",
+            "1",
+            "--seed",
+            seed,
+            "--shard",
+            shard,
+            "--out",
+            &dir.display().to_string(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    }
+    let merge = |dirs: &[&PathBuf]| {
+        let mut args: Vec<String> = vec!["sweep".into(), "merge".into()];
+        args.extend(dirs.iter().map(|d| d.display().to_string()));
+        args.extend(["--out".into(), temp("m-out").display().to_string()]);
+        let out = shovel(&args);
+        assert_eq!(out.status.code(), Some(1), "{dirs:?}");
+        text(&out.stderr)
+    };
+    assert!(merge(&[&a]).contains("shard 2 is missing"));
+    assert!(merge(&[&a, &b, &b]).contains("shard 2/2 is given twice"));
+    assert!(merge(&[&a, &other]).contains("the seed differs"));
+    let not_a_sweep = temp("m-none");
+    std::fs::create_dir_all(&not_a_sweep).expect("dir");
+    assert!(merge(&[&not_a_sweep]).contains("sweep.json"));
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_sweep_and_writes_what_finished() {
+    let dir = temp("interrupted");
+    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(["sweep", SHORT, "--routine", "short", "--set", "dive.curve=0.5,1", "--trials", "2000", "--out"])
+        .arg(&dir)
+        .current_dir(support::repo())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shovel");
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    let (header, rows) = read_csv(&dir);
+    assert!(rows.len() < 6000, "{} of 6000 trials", rows.len());
+    assert!(
+        column(&header, &rows, "ending").iter().all(|e| *e != "interrupted"),
+        "a trial cut short is not a result"
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).expect("sweep.json")).expect("json");
+    assert_eq!(manifest["complete"], false);
+    assert!(text(&out.stderr).contains("interrupted:"), "{}", text(&out.stderr));
+}
