@@ -34,7 +34,12 @@ fn temp(name: &str) -> PathBuf {
 
 fn read_csv(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut reader = csv::Reader::from_path(dir.join("results.csv")).expect("results.csv");
-    let header = reader.headers().expect("header").iter().map(String::from).collect();
+    let header = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(String::from)
+        .collect();
     let rows = reader
         .records()
         .map(|r| r.expect("row").iter().map(String::from).collect())
@@ -43,7 +48,10 @@ fn read_csv(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 fn column<'a>(header: &[String], rows: &'a [Vec<String>], name: &str) -> Vec<&'a str> {
-    let at = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column `{name}`"));
+    let at = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column `{name}`"));
     rows.iter().map(|r| r[at].as_str()).collect()
 }
 
@@ -81,7 +89,10 @@ fn a_sweep_writes_a_row_per_trial_with_values_metrics_and_parameters_and_a_figur
     let (header, rows) = read_csv(&dir);
     // (baseline + 2 levels) × 2 terrains × 2 trials.
     assert_eq!(rows.len(), 12);
-    assert_eq!(column(&header, &rows, "job"), (0..12).map(|j| j.to_string()).collect::<Vec<_>>());
+    assert_eq!(
+        column(&header, &rows, "job"),
+        (0..12).map(|j| j.to_string()).collect::<Vec<_>>()
+    );
     let settings = column(&header, &rows, "setting");
     assert_eq!(&settings[..4], ["baseline"; 4]);
     assert_eq!(&settings[4..8], ["pi/16 rad"; 4]);
@@ -99,7 +110,14 @@ fn a_sweep_writes_a_row_per_trial_with_values_metrics_and_parameters_and_a_figur
     assert_eq!(si[0], "", "the baseline has no swept value");
     assert_eq!(resolved[0], "", "and its swivel is off");
     assert_eq!(column(&header, &rows, "penetrate_depth_m")[0], "0.03");
-    for name in ["volume_cm3", "pstop", "completion", "peak_force_n", "peak_torque_nm", "duration_s"] {
+    for name in [
+        "volume_cm3",
+        "pstop",
+        "completion",
+        "peak_force_n",
+        "peak_torque_nm",
+        "duration_s",
+    ] {
         assert!(
             column(&header, &rows, name).iter().all(|v| !v.is_empty()),
             "`{name}` is filled for every trial that ran"
@@ -113,11 +131,17 @@ fn a_sweep_writes_a_row_per_trial_with_values_metrics_and_parameters_and_a_figur
         .filter_map(|n| n.text().map(|t| t.trim().to_owned()))
         .collect();
     for wanted in ["pebbles", "gravel", "baseline", "pi/16 rad", "pi/8 rad"] {
-        assert!(texts.iter().any(|t| t == wanted), "the figure shows `{wanted}`: {texts:?}");
+        assert!(
+            texts.iter().any(|t| t == wanted),
+            "the figure shows `{wanted}`: {texts:?}"
+        );
     }
     // The terminal summary: a row per setting.
     let summary = text(&out.stdout);
-    assert!(summary.lines().any(|l| l.trim_start().starts_with("pi/8 rad")), "{summary}");
+    assert!(
+        summary.lines().any(|l| l.trim_start().starts_with("pi/8 rad")),
+        "{summary}"
+    );
 }
 
 #[test]
@@ -137,17 +161,31 @@ fn a_setting_refused_by_preflight_is_reported_and_recorded_and_the_sweep_goes_on
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("setting `1.5 rad` is refused by preflight"), "{stderr}");
-    assert!(stderr.contains("preflight refuses routine `short_swivel`"), "{stderr}");
+    assert!(
+        stderr.contains("setting `1.5 rad` is refused by preflight"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("preflight refuses routine `short_swivel`"),
+        "{stderr}"
+    );
     let (header, rows) = read_csv(&dir);
     assert_eq!(rows.len(), 3);
     let endings = column(&header, &rows, "ending");
     // The baseline and the first level ran (a held load may leave them `settle_timeout`).
-    assert!(endings[..2].iter().all(|e| ["completed", "settle_timeout"].contains(e)), "{endings:?}");
+    assert!(
+        endings[..2]
+            .iter()
+            .all(|e| ["completed", "settle_timeout"].contains(e)),
+        "{endings:?}"
+    );
     assert_eq!(endings[2], "refused");
     assert_eq!(column(&header, &rows, "volume_cm3")[2], "");
     let svg = std::fs::read_to_string(dir.join("volume.svg")).expect("volume.svg");
-    assert!(svg.contains(">\nrefused\n<") || svg.contains(">refused<"), "the figure marks it");
+    assert!(
+        svg.contains(">\nrefused\n<") || svg.contains(">refused<"),
+        "the figure marks it"
+    );
 }
 
 #[test]
@@ -185,8 +223,21 @@ fn malformed_flags_are_usage_errors() {
         let out = shovel(&all);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
     }
-    let out = shovel(&["sweep", SHORT, "--routine", "short", "--set", "dive.curve=0.5", "--baseline", "shrot"]);
-    assert!(text(&out.stderr).contains("did you mean `short`?"), "{}", text(&out.stderr));
+    let out = shovel(&[
+        "sweep",
+        SHORT,
+        "--routine",
+        "short",
+        "--set",
+        "dive.curve=0.5",
+        "--baseline",
+        "shrot",
+    ]);
+    assert!(
+        text(&out.stderr).contains("did you mean `short`?"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 #[test]
@@ -258,7 +309,17 @@ fn merge_refuses_missing_duplicated_and_foreign_shards() {
 fn ctrl_c_stops_the_sweep_and_writes_what_finished() {
     let dir = temp("interrupted");
     let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(["sweep", SHORT, "--routine", "short", "--set", "dive.curve=0.5,1", "--trials", "2000", "--out"])
+        .args([
+            "sweep",
+            SHORT,
+            "--routine",
+            "short",
+            "--set",
+            "dive.curve=0.5,1",
+            "--trials",
+            "2000",
+            "--out",
+        ])
         .arg(&dir)
         .current_dir(support::repo())
         .stdout(Stdio::piped())
@@ -276,11 +337,18 @@ fn ctrl_c_stops_the_sweep_and_writes_what_finished() {
     let (header, rows) = read_csv(&dir);
     assert!(rows.len() < 6000, "{} of 6000 trials", rows.len());
     assert!(
-        column(&header, &rows, "ending").iter().all(|e| *e != "interrupted"),
+        column(&header, &rows, "ending")
+            .iter()
+            .all(|e| *e != "interrupted"),
         "a trial cut short is not a result"
     );
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).expect("sweep.json")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).expect("sweep.json"))
+            .expect("json");
     assert_eq!(manifest["complete"], false);
-    assert!(text(&out.stderr).contains("interrupted:"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("interrupted:"),
+        "{}",
+        text(&out.stderr)
+    );
 }

@@ -110,7 +110,10 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
                 "setting `{}` is refused by preflight; its rows are recorded as `refused`:",
                 p.setting.label
             );
-            eprint!("{}", render_text(&ws.sources, std::slice::from_ref(diag), output.color));
+            eprint!(
+                "{}",
+                render_text(&ws.sources, std::slice::from_ref(diag), output.color)
+            );
         }
     }
     let plan = Plan {
@@ -214,7 +217,9 @@ fn progress_bar(len: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    if let Ok(style) = ProgressStyle::with_template("{elapsed_precise} [{wide_bar}] {pos}/{len} trials, ETA {eta}") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{elapsed_precise} [{wide_bar}] {pos}/{len} trials, ETA {eta}")
+    {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
@@ -259,14 +264,16 @@ fn build_figure(manifest: &Manifest, table: &Table, csv: &Path) -> Result<figure
 fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> i32 {
     let mut parts = Vec::with_capacity(dirs.len());
     for dir in dirs {
-        let part = Manifest::read(dir).map_err(|e| e.to_string()).and_then(|manifest| {
-            let table = Table::read(&dir.join(results::FILE)).map_err(|e| e.to_string())?;
-            Ok(Part {
-                dir: dir.clone(),
-                manifest,
-                table,
-            })
-        });
+        let part = Manifest::read(dir)
+            .map_err(|e| e.to_string())
+            .and_then(|manifest| {
+                let table = Table::read(&dir.join(results::FILE)).map_err(|e| e.to_string())?;
+                Ok(Part {
+                    dir: dir.clone(),
+                    manifest,
+                    table,
+                })
+            });
         match part {
             Ok(part) => parts.push(part),
             Err(message) => {
@@ -282,7 +289,10 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> i32 {
             return exit::USER;
         }
     };
-    let dir = out.map_or_else(|| PathBuf::from(format!("sweep-{}", manifest.routine)), Path::to_path_buf);
+    let dir = out.map_or_else(
+        || PathBuf::from(format!("sweep-{}", manifest.routine)),
+        Path::to_path_buf,
+    );
     if let Err(err) = std::fs::create_dir_all(&dir) {
         eprintln!("error: cannot create `{}`: {err}", dir.display());
         return exit::USER;

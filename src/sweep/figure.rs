@@ -78,9 +78,7 @@ pub fn figure(title: &str, settings: &[String], terrains: &[String], observation
         .iter()
         .flat_map(|p| &p.bars)
         .filter_map(|b| match b.value {
-            BarValue::Ran { volume, .. } if volume.mean.is_finite() => {
-                Some(volume.mean + volume.sd.max(0.0))
-            }
+            BarValue::Ran { volume, .. } if volume.mean.is_finite() => Some(volume.mean + volume.sd.max(0.0)),
             _ => None,
         })
         .fold(0.0, f64::max);
@@ -119,8 +117,7 @@ fn bar_value<'a>(observations: impl Iterator<Item = &'a Observation>) -> BarValu
                 volumes.push(0.0);
             }
             Outcome::Trial {
-                volume_cm3: Some(v),
-                ..
+                volume_cm3: Some(v), ..
             } => volumes.push(v),
             Outcome::Trial { volume_cm3: None, .. } => {}
         }
@@ -167,7 +164,12 @@ pub fn summary(figure: &Figure) -> String {
     ];
     for (s, bar) in first.bars.iter().enumerate() {
         let mut row = vec![bar.label.clone()];
-        row.extend(figure.panels.iter().map(|p| p.bars.get(s).map_or_else(String::new, |b| cell(&b.value))));
+        row.extend(
+            figure
+                .panels
+                .iter()
+                .map(|p| p.bars.get(s).map_or_else(String::new, |b| cell(&b.value))),
+        );
         rows.push(row);
     }
     let width = |c: usize| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0);
@@ -184,13 +186,14 @@ pub fn summary(figure: &Figure) -> String {
     out
 }
 
-/// The smallest 1, 2 or 5 × 10^k at or above `value` (at least 1), for a readable axis top.
+/// The smallest of 1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8 × 10^k at or above `value` (at least 1): a
+/// readable axis top that wastes at most a quarter of the panel.
 pub fn nice_ceiling(value: f64) -> f64 {
     if !(value.is_finite() && value > 1.0) {
         return 1.0;
     }
     let scale = 10f64.powf(value.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
+    [1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
         .into_iter()
         .map(|m| m * scale)
         .find(|&v| v >= value * (1.0 - 1e-12))
@@ -225,10 +228,20 @@ mod tests {
             trial(0, 0, 90.0, true),
             trial(1, 0, 50.0, false),
         ];
-        let fig = figure("t", &labels(&["baseline", "pi/8 rad"]), &labels(&["gravel"]), &observations);
+        let fig = figure(
+            "t",
+            &labels(&["baseline", "pi/8 rad"]),
+            &labels(&["gravel"]),
+            &observations,
+        );
         let bar = &fig.panels[0].bars[0];
         assert!(bar.baseline);
-        let BarValue::Ran { volume, trials, pstops } = bar.value else {
+        let BarValue::Ran {
+            volume,
+            trials,
+            pstops,
+        } = bar.value
+        else {
             panic!("{bar:?}")
         };
         assert_eq!((trials, pstops), (3, 1));
@@ -275,11 +288,12 @@ mod tests {
     fn the_axis_top_clears_every_error_bar_and_is_a_round_number() {
         let observations = [trial(0, 0, 100.0, false), trial(0, 0, 300.0, false)];
         let fig = figure("t", &labels(&["baseline"]), &labels(&["gravel"]), &observations);
-        // Mean 200, sd 141.4: the top must clear 341 and be a 1-2-5 step.
-        assert_eq!(fig.y_max_cm3, 500.0);
+        // Mean 200, sd 141.4: the top must clear 341 (with a 10 % margin, 376) and be round.
+        assert_eq!(fig.y_max_cm3, 400.0);
         assert_eq!(nice_ceiling(0.3), 1.0);
         assert_eq!(nice_ceiling(20.0), 20.0);
-        assert_eq!(nice_ceiling(21.0), 50.0);
-        assert_eq!(nice_ceiling(501.0), 1000.0);
+        assert_eq!(nice_ceiling(21.0), 25.0);
+        assert_eq!(nice_ceiling(1076.0), 1200.0);
+        assert_eq!(nice_ceiling(801.0), 1000.0);
     }
 }

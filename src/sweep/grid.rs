@@ -24,9 +24,7 @@ impl Axis {
 pub enum GridError {
     #[error("`--set {0}` needs the form KEY=V1,V2,... (e.g. `swivel.amplitude=pi/16 rad,pi/8 rad`)")]
     NoEquals(String),
-    #[error(
-        "`--set {0}`: `{1}` is not a path into the routine (dot-separated names, e.g. `dive.curve`)"
-    )]
+    #[error("`--set {0}`: `{1}` is not a path into the routine (dot-separated names, e.g. `dive.curve`)")]
     BadKey(String, String),
     #[error("`--set {0}`: value {1} is empty")]
     EmptyValue(String, usize),
@@ -43,7 +41,9 @@ pub fn parse_axis(arg: &str) -> Result<Axis, GridError> {
     };
     let key = key.trim();
     let is_name = |part: &str| {
-        part.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        part.chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
             && part.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
     };
     if !key.split('.').all(is_name) {
@@ -188,7 +188,10 @@ mod tests {
             parse_axis("dive.curve=0.5,,1"),
             Err(GridError::EmptyValue("dive.curve=0.5,,1".into(), 2))
         );
-        assert!(matches!(parse_axis("dive.curve=0.5, 0.5"), Err(GridError::DuplicateValue { .. })));
+        assert!(matches!(
+            parse_axis("dive.curve=0.5, 0.5"),
+            Err(GridError::DuplicateValue { .. })
+        ));
         let twice = ["dive.curve=0.5".to_owned(), "dive.curve=1".to_owned()];
         assert!(matches!(parse_axes(&twice), Err(GridError::DuplicateKey { .. })));
     }

@@ -52,7 +52,9 @@ impl Plan {
 
     /// The jobs of one shard, in index order.
     pub fn jobs(&self, shard: Shard) -> impl Iterator<Item = Job> + '_ {
-        (0..self.len()).filter(move |&i| shard.holds(i)).map(|i| self.job(i))
+        (0..self.len())
+            .filter(move |&i| shard.holds(i))
+            .map(|i| self.job(i))
     }
 }
 
@@ -126,7 +128,8 @@ mod tests {
         assert_eq!((jobs[5].setting, jobs[5].terrain, jobs[5].trial), (0, 1, 0));
         assert_eq!((jobs[59].setting, jobs[59].terrain, jobs[59].trial), (3, 2, 4));
         // Every (setting, terrain, trial) exactly once.
-        let mut seen: Vec<(usize, usize, u32)> = jobs.iter().map(|j| (j.setting, j.terrain, j.trial)).collect();
+        let mut seen: Vec<(usize, usize, u32)> =
+            jobs.iter().map(|j| (j.setting, j.terrain, j.trial)).collect();
         seen.sort();
         seen.dedup();
         assert_eq!(seen.len(), 60);
@@ -149,8 +152,16 @@ mod tests {
             assert_eq!(all, (0..PLAN.len()).collect::<Vec<_>>(), "{count} shards");
         }
         // Balanced: shard sizes differ by at most one job.
-        let sizes: Vec<usize> = (1..=7).map(|index| PLAN.jobs(Shard { index, count: 7 }).count()).collect();
-        assert!(sizes.iter().max().zip(sizes.iter().min()).is_some_and(|(a, b)| a - b <= 1));
+        let sizes: Vec<usize> = (1..=7)
+            .map(|index| PLAN.jobs(Shard { index, count: 7 }).count())
+            .collect();
+        assert!(
+            sizes
+                .iter()
+                .max()
+                .zip(sizes.iter().min())
+                .is_some_and(|(a, b)| a - b <= 1)
+        );
     }
 
     #[test]

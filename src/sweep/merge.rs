@@ -68,7 +68,13 @@ fn interrupted_note(dirs: &[String]) -> String {
     if dirs.is_empty() {
         String::new()
     } else {
-        format!("; interrupted: {}", dirs.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", "))
+        format!(
+            "; interrupted: {}",
+            dirs.iter()
+                .map(|d| format!("`{d}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
     }
 }
 
@@ -102,7 +108,9 @@ pub fn merge(parts: &[Part]) -> Result<(Manifest, Table), MergeError> {
             });
         }
     }
-    let missing: Vec<u32> = (1..=count).filter(|k| owner[(k - 1) as usize].is_none()).collect();
+    let missing: Vec<u32> = (1..=count)
+        .filter(|k| owner[(k - 1) as usize].is_none())
+        .collect();
     if !missing.is_empty() {
         return Err(MergeError::MissingShards { count, missing });
     }

@@ -28,7 +28,13 @@ use runner::Prepared;
 pub const FIGURE_FILE: &str = "volume.svg";
 
 /// The results of a run as a table, in job order.
-pub fn table(axes: &[Axis], prepared: &[Prepared], terrains: &[String], seed: u64, done: &[(Job, Outcome)]) -> Table {
+pub fn table(
+    axes: &[Axis],
+    prepared: &[Prepared],
+    terrains: &[String],
+    seed: u64,
+    done: &[(Job, Outcome)],
+) -> Table {
     Table {
         header: results::header(axes),
         rows: done

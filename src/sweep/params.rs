@@ -12,7 +12,10 @@ pub fn names() -> Vec<&'static str> {
 
 /// The cells of one routine, in the order of [`names`]; numbers at full round-trip precision.
 pub fn values(routine: &Routine) -> Vec<String> {
-    columns(Some(routine)).into_iter().map(|(_, value)| value).collect()
+    columns(Some(routine))
+        .into_iter()
+        .map(|(_, value)| value)
+        .collect()
 }
 
 type Column = (&'static str, String);
@@ -55,7 +58,10 @@ fn columns(routine: Option<&Routine>) -> Vec<Column> {
         ["twist_amplitude_rad", "twist_omega_rad_per_s"],
         routine.and_then(|r| r.twist),
     );
-    out.push(("dive_curve", number(routine.and_then(|r| r.dive).map(|d| d.curve))));
+    out.push((
+        "dive_curve",
+        number(routine.and_then(|r| r.dive).map(|d| d.curve)),
+    ));
     let kind = controller.map(|c| match c.kind {
         ControllerKind::Raic => "raic",
         ControllerKind::Impedance => "impedance",
@@ -81,8 +87,14 @@ fn columns(routine: Option<&Routine>) -> Vec<Column> {
         ],
         controller.map(|c| c.damping),
     );
-    out.push(("controller_force_limit_n", number(controller.map(|c| c.force_limit))));
-    out.push(("controller_torque_limit_nm", number(controller.map(|c| c.torque_limit))));
+    out.push((
+        "controller_force_limit_n",
+        number(controller.map(|c| c.force_limit)),
+    ));
+    out.push((
+        "controller_torque_limit_nm",
+        number(controller.map(|c| c.torque_limit)),
+    ));
     let band = |out: &mut Vec<Column>, names: [&'static str; 2], b: Option<Band>| {
         out.push((names[0], number(b.map(|b| b.cutoff))));
         out.push((names[1], number(b.map(|b| b.band))));
@@ -115,8 +127,14 @@ mod tests {
         let values = values(&routine);
         assert_eq!(names.len(), values.len());
         let cell = |name: &str| &values[names.iter().position(|n| *n == name).expect(name)];
-        assert_eq!(cell("penetrate_depth_m").parse::<f64>().ok(), Some(routine.penetrate.depth));
-        assert_eq!(cell("start_heading_rad").parse::<f64>().ok(), Some(routine.start.heading));
+        assert_eq!(
+            cell("penetrate_depth_m").parse::<f64>().ok(),
+            Some(routine.penetrate.depth)
+        );
+        assert_eq!(
+            cell("start_heading_rad").parse::<f64>().ok(),
+            Some(routine.start.heading)
+        );
         let mut unique = names.clone();
         unique.sort();
         unique.dedup();
@@ -129,7 +147,10 @@ mod tests {
         routine.twist = None;
         let names = names();
         let values = values(&routine);
-        let at = names.iter().position(|n| *n == "twist_amplitude_rad").expect("column");
+        let at = names
+            .iter()
+            .position(|n| *n == "twist_amplitude_rad")
+            .expect("column");
         assert_eq!(values[at], "");
     }
 }

@@ -71,13 +71,25 @@ pub fn header(axes: &[Axis]) -> Vec<String> {
 }
 
 /// The row of one job, matching [`header`] for the sweep's axes.
-pub fn row(job: &Job, setting: &Setting, axes: usize, terrain: &str, seed: u64, outcome: &Outcome) -> Vec<String> {
+pub fn row(
+    job: &Job,
+    setting: &Setting,
+    axes: usize,
+    terrain: &str,
+    seed: u64,
+    outcome: &Outcome,
+) -> Vec<String> {
     let mut row = vec![job.index.to_string(), setting.label.clone()];
     for a in 0..axes {
         // The baseline has no swept values.
         let value = setting.values.get(a);
         row.push(value.map(|v| v.text.clone()).unwrap_or_default());
-        row.push(value.and_then(|v| v.si).map(|v| v.to_string()).unwrap_or_default());
+        row.push(
+            value
+                .and_then(|v| v.si)
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
+        );
     }
     row.extend([terrain.to_owned(), job.trial.to_string(), seed.to_string()]);
     row.push(setting.routine.name.clone());
@@ -94,7 +106,14 @@ pub fn row(job: &Job, setting: &Setting, axes: usize, terrain: &str, seed: u64, 
         ]),
         Outcome::Refused | Outcome::Error(_) => {
             row.extend(std::iter::repeat_n(String::new(), 6));
-            row.push(if matches!(outcome, Outcome::Refused) { "refused" } else { "error" }.to_owned());
+            row.push(
+                if matches!(outcome, Outcome::Refused) {
+                    "refused"
+                } else {
+                    "error"
+                }
+                .to_owned(),
+            );
         }
     }
     row.extend(params::values(&setting.routine));

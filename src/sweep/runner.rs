@@ -68,7 +68,9 @@ pub fn run(prepared: &[Prepared], run: &Run<'_>) -> Vec<(Job, Outcome)> {
                         run.interrupt,
                     );
                     match trial {
-                        Ok(trial) if matches!(trial.outcome.ending, Ending::Interrupted { .. }) => return None,
+                        Ok(trial) if matches!(trial.outcome.ending, Ending::Interrupted { .. }) => {
+                            return None;
+                        }
                         Ok(trial) => Outcome::Ran(trial.metrics),
                         Err(err) => Outcome::Error(err.to_string()),
                     }

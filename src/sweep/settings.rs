@@ -120,17 +120,16 @@ pub fn place(tree: &mut Node, path: &[&str], value: &Node) {
 }
 
 fn dedup_new(ws: &mut Workspace, from: usize) {
-    let (old, new) = ws.diagnostics.split_at(from);
-    let mut kept: Vec<_> = Vec::new();
+    let new = ws.diagnostics.split_off(from);
     for d in new {
-        let seen = |x: &&crate::diag::Diagnostic| x.span == d.span && x.message == d.message;
-        if !old.iter().any(|x| seen(&x)) && !kept.iter().any(|x| seen(x)) {
-            kept.push(d);
+        let seen = ws
+            .diagnostics
+            .iter()
+            .any(|x| x.span == d.span && x.message == d.message);
+        if !seen {
+            ws.diagnostics.push(d);
         }
     }
-    let kept: Vec<_> = kept.into_iter().cloned().collect();
-    ws.diagnostics.truncate(from);
-    ws.diagnostics.extend(kept);
 }
 
 #[cfg(test)]
@@ -165,7 +164,14 @@ routine swivel_low = pds { swivel: { amplitude: pi/16 rad, frequency: pi rad/s }
         let swept = routine_tree(&mut ws, module, "swivel_low").expect("swivel_low");
         let baseline = routine_tree(&mut ws, module, "pds").expect("pds");
         let controller = controller.and_then(|text| ws.eval_text_in(module, "--controller", text));
-        let result = build(&mut ws, module, &swept, &baseline, controller.as_ref(), &axes(args));
+        let result = build(
+            &mut ws,
+            module,
+            &swept,
+            &baseline,
+            controller.as_ref(),
+            &axes(args),
+        );
         (ws, result)
     }
 
@@ -176,7 +182,10 @@ routine swivel_low = pds { swivel: { amplitude: pi/16 rad, frequency: pi rad/s }
         let settings = settings.expect("checks");
         let labels: Vec<&str> = settings.iter().map(|s| s.label.as_str()).collect();
         assert_eq!(labels, ["baseline", "pi/8 rad", "3*pi/16 rad"]);
-        assert_eq!(settings[0].routine.swivel, None, "the baseline is the PDS routine");
+        assert_eq!(
+            settings[0].routine.swivel, None,
+            "the baseline is the PDS routine"
+        );
         let pi = std::f64::consts::PI;
         let swivel = settings[2].routine.swivel.expect("swivel on");
         assert!((swivel.amplitude - 3.0 * pi / 16.0).abs() < 1e-12);
@@ -208,13 +217,24 @@ routine swivel_low = pds { swivel: { amplitude: pi/16 rad, frequency: pi rad/s }
     fn values_are_checked_like_the_language_and_point_into_the_set_text() {
         let (ws, settings) = settings(&["swivel.amplitude=pi/8 rad, 2 rad"], None);
         assert!(settings.is_none());
-        let errors: Vec<_> = ws.diagnostics.iter().filter(|d| d.severity == Severity::Error).collect();
+        let errors: Vec<_> = ws
+            .diagnostics
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .collect();
         assert_eq!(errors.len(), 1, "{errors:?}");
-        assert_eq!(ws.sources.get(errors[0].span.file).name, "--set swivel.amplitude (value 2)");
+        assert_eq!(
+            ws.sources.get(errors[0].span.file).name,
+            "--set swivel.amplitude (value 2)"
+        );
         assert_eq!(ws.sources.slice(errors[0].span), "2 rad");
         let (ws, settings) = settings_dim();
         assert!(settings.is_none());
-        assert!(ws.diagnostics.iter().any(|d| d.message.contains("length")), "{:?}", ws.diagnostics);
+        assert!(
+            ws.diagnostics.iter().any(|d| d.message.contains("length")),
+            "{:?}",
+            ws.diagnostics
+        );
     }
 
     fn settings_dim() -> (Workspace, Option<Vec<Setting>>) {
@@ -223,13 +243,14 @@ routine swivel_low = pds { swivel: { amplitude: pi/16 rad, frequency: pi rad/s }
 
     #[test]
     fn a_controller_override_applies_to_every_setting_and_set_edits_it() {
-        let (ws, settings) = settings(
-            &["controller.stiffness.linear=600 N/m"],
-            Some("impedance_paper"),
-        );
+        let (ws, settings) = settings(&["controller.stiffness.linear=600 N/m"], Some("impedance_paper"));
         assert!(ws.diagnostics.is_empty(), "{:?}", ws.diagnostics);
         let settings = settings.expect("checks");
-        assert!(settings.iter().all(|s| s.routine.controller.name == "impedance_paper"));
+        assert!(
+            settings
+                .iter()
+                .all(|s| s.routine.controller.name == "impedance_paper")
+        );
         assert_eq!(settings[1].routine.controller.stiffness.linear, 600.0);
         assert_ne!(settings[0].routine.controller.stiffness.linear, 600.0);
     }

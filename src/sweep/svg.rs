@@ -15,7 +15,13 @@ const MARK_COLOR: RGBColor = RGBColor(190, 40, 30);
 
 /// The figure as an SVG document.
 pub fn render(figure: &Figure) -> Result<String, String> {
-    let bars = figure.panels.iter().map(|p| p.bars.len()).max().unwrap_or(1).max(1);
+    let bars = figure
+        .panels
+        .iter()
+        .map(|p| p.bars.len())
+        .max()
+        .unwrap_or(1)
+        .max(1);
     let panel_width = (90 + 78 * bars as u32).max(260);
     let width = panel_width * figure.panels.len().max(1) as u32;
     let caption = wrap(&figure.caption, (width / 6) as usize);
@@ -186,8 +192,19 @@ mod tests {
             .filter(|n| n.has_tag_name("text"))
             .map(|n| n.text().unwrap_or_default().trim().to_owned())
             .collect();
-        for wanted in ["gravel", "slate", "baseline", "pi/16 rad", "P 1/2", "refused", "swivel.amplitude"] {
-            assert!(texts.iter().any(|t| t == wanted), "no text `{wanted}` in {texts:?}");
+        for wanted in [
+            "gravel",
+            "slate",
+            "baseline",
+            "pi/16 rad",
+            "P 1/2",
+            "refused",
+            "swivel.amplitude",
+        ] {
+            assert!(
+                texts.iter().any(|t| t == wanted),
+                "no text `{wanted}` in {texts:?}"
+            );
         }
         // Two bars ran in each panel: four filled bars in the level or baseline colour.
         let bars = doc
