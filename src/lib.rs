@@ -17,6 +17,9 @@
 //! - **plot** ([`plot::routine`], [`plot::traces`]): a routine's side and top views and a
 //!   recording's traces, as SVG.
 //!
+//! - **sweep** ([`sweep`]): a routine's parameters over a grid of values × terrains × trials,
+//!   in parallel, to a CSV and a Fig. 4-style SVG.
+//!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 
 pub mod backend;
@@ -37,5 +40,6 @@ pub mod rtde;
 pub mod run;
 pub mod script_test;
 pub mod source;
+pub mod sweep;
 pub mod terrain;
 pub mod units;

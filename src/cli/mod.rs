@@ -11,6 +11,7 @@ mod plot;
 pub mod render;
 mod run;
 mod sim;
+mod sweep;
 mod table;
 mod test;
 
@@ -93,6 +94,7 @@ pub fn run(cli: Cli) -> i32 {
             output,
         ),
         Command::Emulate { bind, terrain, seed } => emulate::run(bind, &terrain, seed, output),
+        Command::Sweep(args) => sweep::run(&args, output),
         Command::Plot {
             file,
             routine,
