@@ -27,6 +27,7 @@ pub mod emulate;
 pub mod geometry;
 pub mod parse;
 pub mod pipeline;
+pub mod primitive;
 pub mod record;
 pub mod robot;
 pub mod routine;
