@@ -60,14 +60,27 @@ pub fn check_file(ws: &mut Workspace, path: &Path) -> std::io::Result<CheckedFil
     })
 }
 
-/// Compiles a checked routine; a compile error becomes a diagnostic at the routine.
+/// Compiles a checked routine; a compile error becomes a diagnostic at the routine, except a
+/// user primitive's, which points at the script's line (and labels the routine and its part).
 pub fn compile_routine(routine: &Routine) -> Result<Trajectory, Diagnostic> {
-    compile::compile(routine).map_err(|err| {
-        Diagnostic::error(
+    compile::compile(routine).map_err(|err| match err {
+        compile::CompileError::Primitive(err) => {
+            let part = routine.primitives.iter().find(|p| p.name == err.primitive);
+            let mut diag = err.to_diagnostic();
+            diag.message = format!("routine `{}` cannot be compiled: {}", routine.name, diag.message);
+            match part {
+                Some(part) if part.span != routine.span => diag.with_extra(
+                    part.span,
+                    format!("`{}` is used by routine `{}` here", part.name, routine.name),
+                ),
+                _ => diag.with_extra(routine.span, "in this routine"),
+            }
+        }
+        err => Diagnostic::error(
             routine.span,
             format!("routine `{}` cannot be compiled: {err}", routine.name),
         )
-        .with_label("this routine")
+        .with_label("this routine"),
     })
 }
 

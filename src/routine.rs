@@ -3,6 +3,7 @@
 //! the control loop never see a unit or a name again.
 
 use crate::geometry::Pose;
+use crate::primitive::UserPrimitive;
 use crate::source::Span;
 use nalgebra::Vector3;
 
@@ -20,6 +21,9 @@ pub struct Routine {
     pub swivel: Option<Oscillation>,
     pub twist: Option<Oscillation>,
     pub dive: Option<Dive>,
+    /// User primitives (Rhai, SPEC §4.6), in the order the routine names them; evaluated when
+    /// the routine compiles, on top of swivel and twist.
+    pub primitives: Vec<UserPrimitive>,
     pub controller: Controller,
     pub tool: Tool,
     pub cell: Cell,

@@ -30,9 +30,19 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
     let NodeKind::Item { name, fields, .. } = &tree.kind else {
         return None;
     };
+    // Parts that are not built in may name user primitives in scope where the routine is defined.
+    let primitives: Vec<_> = fields
+        .entries
+        .iter()
+        .filter(|e| !routine::PARTS.iter().any(|(p, _)| *p == &*e.key))
+        .filter_map(|e| {
+            ws.primitive_for_part(tree.span.file, &e.key)
+                .map(|script| (e.key.to_string(), script))
+        })
+        .collect();
     let merged: Map = routine::apply_defaults(fields, ws.routine_defaults());
     let mut diags = Vec::new();
-    let result = routine::read_routine(name, tree.span, &merged, &mut diags);
+    let result = routine::read_routine(name, tree.span, &merged, &primitives, &mut diags);
     ws.diagnostics.append(&mut diags);
     result
 }

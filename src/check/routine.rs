@@ -1,16 +1,19 @@
 //! Reading a routine out of its merged value tree: the structural rules of SPEC §4.3 (exactly
 //! one `start`, `penetrate` and `scoop`; `off` only for optional parts), the stdlib defaults,
-//! and every range check, giving the SI [`Routine`] the compiler consumes.
+//! every range check, and the parameters of user primitives checked against the dimensions
+//! their scripts declare, giving the SI [`Routine`] the compiler consumes.
 
 use super::controller::read_controller;
 use super::equipment::{read_cell, read_tool};
 use super::fields::{Bound, Fields, is_off};
 use super::tree::{Map, Node, NodeKind, merge};
 use crate::diag::{Diagnostic, suggest};
+use crate::primitive::{Script, UserPrimitive};
 use crate::routine::{Cell, Dive, Drag, Oscillation, Penetrate, Routine, Scoop, Start};
 use crate::source::Span;
 use crate::units::Dim;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::Arc;
 
 /// Parts a routine may have, and whether it must.
 pub const PARTS: &[(&str, bool)] = &[
@@ -52,17 +55,35 @@ pub fn apply_defaults(routine: &Map, defaults: &Map) -> Map {
 }
 
 /// Reads a routine; every problem goes to `diags` and the result is `None` if any was an error.
-pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnostic>) -> Option<Routine> {
+/// `primitives` are the user primitives in scope that the routine names as parts, by part name
+/// (`None`: the script failed to load and was reported; the routine is not produced).
+pub fn read_routine(
+    name: &str,
+    span: Span,
+    map: &Map,
+    primitives: &[(String, Option<Arc<Script>>)],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Routine> {
     let before = diags.len();
     for entry in &map.entries {
-        if !PARTS.iter().any(|(p, _)| *p == &*entry.key) {
+        let is_primitive = primitives.iter().any(|(p, _)| *p == *entry.key);
+        if !is_primitive && !PARTS.iter().any(|(p, _)| *p == &*entry.key) {
             let mut diag = Diagnostic::error(
                 entry.key_span,
                 format!("routine `{name}` has no part `{}`", entry.key),
             )
             .with_label("unknown part");
-            if let Some(s) = suggest(&entry.key, PARTS.iter().map(|(p, _)| *p)) {
+            let names = PARTS
+                .iter()
+                .map(|(p, _)| *p)
+                .chain(primitives.iter().map(|(p, _)| p.as_str()));
+            if let Some(s) = suggest(&entry.key, names) {
                 diag = diag.with_hint(format!("did you mean `{s}`?"));
+            } else {
+                diag = diag.with_hint(format!(
+                    "a user primitive must be in scope: `use std::primitives::{0};` or `use \"{0}.rhai\" as {0};`",
+                    entry.key
+                ));
             }
             diags.push(diag);
         }
@@ -158,6 +179,17 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
         f.finish(diags);
         Some(Dive { curve: curve? })
     });
+    let user: Vec<Option<UserPrimitive>> = primitives
+        .iter()
+        .filter_map(|(key, script)| {
+            let fields = optional_part(map, key, diags)?;
+            Some(
+                script
+                    .as_ref()
+                    .and_then(|script| user_primitive(key, script, fields, diags)),
+            )
+        })
+        .collect();
 
     if diags[before..].iter().any(Diagnostic::is_error) {
         return None;
@@ -172,6 +204,7 @@ pub fn read_routine(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnosti
         swivel: flatten(swivel)?,
         twist: flatten(twist)?,
         dive: flatten(dive)?,
+        primitives: user.into_iter().collect::<Option<Vec<_>>>()?,
         controller: controller?,
         tool: tool?,
         cell: cell?,
@@ -205,6 +238,36 @@ fn oscillation(mut f: Fields<'_>, diags: &mut Vec<Diagnostic>) -> Option<Oscilla
     Some(Oscillation {
         amplitude: amplitude?,
         omega: omega?,
+    })
+}
+
+/// A user primitive's part: every parameter its script declares, with that dimension (an
+/// angular rate also as Hz, ω = 2π f, like the built-in `frequency`); no other field.
+fn user_primitive<'a>(
+    key: &str,
+    script: &'a Arc<Script>,
+    mut f: Fields<'a>,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<UserPrimitive> {
+    let span = f.span;
+    let values: Vec<Option<(String, f64)>> = script
+        .params
+        .iter()
+        .map(|param| {
+            let value = if param.dim == Dim::ANGULAR_RATE {
+                f.angular_rate(&param.name, &[], diags)
+            } else {
+                f.quantity(&param.name, param.dim, &[], diags)
+            };
+            value.map(|v| (param.name.clone(), v))
+        })
+        .collect();
+    f.finish(diags);
+    Some(UserPrimitive {
+        name: key.to_string(),
+        script: Arc::clone(script),
+        values: values.into_iter().collect::<Option<Vec<_>>>()?,
+        span,
     })
 }
 

@@ -1,5 +1,6 @@
 //! Name resolution: modules (the file being checked, files it `use`s, the stdlib embedded in the
-//! binary), `let` bindings, and named items resolved on demand — derivation from a base, the
+//! binary), `let` bindings, user primitives (`use "wiggle.rhai" as wiggle;`, `use
+//! std::primitives::chop;`), and named items resolved on demand — derivation from a base, the
 //! override merged on top, cycles reported. Names resolve in the file's scope first, then in the
 //! stdlib (SPEC §4.3).
 
@@ -8,11 +9,13 @@ use super::stdlib;
 use super::tree::{Map, Node, NodeKind, merge};
 use crate::diag::{Diagnostic, suggest};
 use crate::parse::{self, ast};
+use crate::primitive::Script;
 use crate::source::{FileId, SourceMap, Span};
 use crate::units;
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::rc::Rc;
+use std::sync::Arc;
 
 /// The kinds of item the language knows; `defaults` is the stdlib's own.
 pub const KINDS: &[&str] = &[
@@ -46,6 +49,8 @@ pub struct Module {
 enum Binding {
     Item(usize, String),
     Module(usize),
+    /// A user primitive: an index into [`Workspace::primitives`].
+    Primitive(usize),
 }
 
 impl Module {
@@ -72,6 +77,8 @@ pub struct Workspace {
     std_modules: Vec<usize>,
     /// `std::defaults::routine`, resolved once.
     routine_defaults: Option<Map>,
+    /// Every primitive script loaded, once per file (`None`: it failed to load, reported).
+    primitives: Vec<(FileId, Option<Arc<Script>>)>,
 }
 
 impl Default for Workspace {
@@ -91,6 +98,7 @@ impl Workspace {
             resolving: HashSet::new(),
             std_modules: Vec::new(),
             routine_defaults: None,
+            primitives: Vec::new(),
         };
         for (name, text) in stdlib::FILES {
             let file = ws.sources.add(format!("std/{name}.dig"), None, *text);
@@ -198,6 +206,13 @@ impl Workspace {
 
     fn add_use(&mut self, module: usize, item: &ast::Use) {
         match &item.target {
+            ast::UseTarget::Path(path)
+                if path.segments.len() >= 2
+                    && path.segments[0].name == "std"
+                    && path.segments[1].name == "primitives" =>
+            {
+                self.use_std_primitive(module, item, path);
+            }
             ast::UseTarget::Path(path) => {
                 let alias = item.alias.as_ref().unwrap_or(path.last()).name.clone();
                 let binding = match self.resolve_path_target(module, path) {
@@ -212,14 +227,7 @@ impl Workspace {
 
     fn add_use_file(&mut self, module: usize, item: &ast::Use, path: &str, span: Span) {
         if path.ends_with(".rhai") {
-            self.diagnostics.push(
-                Diagnostic::error(
-                    span,
-                    "Rhai primitives are not supported by this version of shovel",
-                )
-                .with_label("a Rhai script")
-                .with_hint("routines can use the built-in `swivel`, `twist` and `dive` parts"),
-            );
+            self.add_use_script(module, item, path, span);
             return;
         }
         let Some(alias) = &item.alias else {
@@ -247,6 +255,123 @@ impl Workspace {
                     .with_hint("paths in `use` are relative to the file that uses them"),
             ),
         }
+    }
+
+    /// `use "chop.rhai" as chop;`: loads the script (relative to the file) as a primitive.
+    fn add_use_script(&mut self, module: usize, item: &ast::Use, path: &str, span: Span) {
+        let Some(alias) = &item.alias else {
+            let stem = std::path::Path::new(path)
+                .file_stem()
+                .map_or("name".into(), |s| s.to_string_lossy().into_owned());
+            self.diagnostics.push(
+                Diagnostic::error(item.span, "a primitive `use` needs a name").with_hint(format!(
+                    "write `use \"{path}\" as {stem};` and give the routine a part `{stem} {{ ... }}`"
+                )),
+            );
+            return;
+        };
+        let dir = self.sources.get(self.modules[module].file).dir.clone();
+        let full = match dir {
+            Some(dir) => dir.join(path),
+            None => PathBuf::from(path),
+        };
+        let file = match self.sources.load(&full) {
+            Ok(file) => file,
+            Err(err) => {
+                self.diagnostics.push(
+                    Diagnostic::error(span, format!("cannot read `{}`: {err}", full.display()))
+                        .with_label("this file")
+                        .with_hint("paths in `use` are relative to the file that uses them"),
+                );
+                return;
+            }
+        };
+        self.bind_primitive(module, alias, file, span);
+    }
+
+    /// Binds `alias` in `module` to the primitive script in `file` (loaded once per file).
+    fn bind_primitive(&mut self, module: usize, alias: &ast::Ident, file: FileId, used_at: Span) {
+        if let Some((part, _)) = super::routine::PARTS.iter().find(|(p, _)| *p == alias.name) {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    alias.span,
+                    format!("`{part}` is a built-in part of a routine; a primitive needs another name"),
+                )
+                .with_label("a built-in part")
+                .with_hint(format!("bring it in under another name, e.g. `as rhai_{part}`")),
+            );
+            return;
+        }
+        let index = match self.primitives.iter().position(|(f, _)| *f == file) {
+            Some(index) => index,
+            None => {
+                let source = self.sources.get(file);
+                let loaded = match Script::load(file, &source.name, &source.text) {
+                    Ok(script) => Some(Arc::new(script)),
+                    Err(err) => {
+                        self.diagnostics.push(
+                            err.to_diagnostic()
+                                .with_extra(used_at, "the primitive is used here"),
+                        );
+                        None
+                    }
+                };
+                self.primitives.push((file, loaded));
+                self.primitives.len() - 1
+            }
+        };
+        // Bound even when it failed to load, so its parts are not reported again as unknown.
+        self.modules[module]
+            .uses
+            .insert(alias.name.clone(), Binding::Primitive(index));
+    }
+
+    /// The primitive a routine's part `key` names: bound in the routine's own file, else in
+    /// any loaded file (so a routine derived from another file's keeps that file's primitives).
+    /// `Some(None)`: it names a primitive whose script failed to load (already reported).
+    pub fn primitive_for_part(&self, file: FileId, key: &str) -> Option<Option<Arc<Script>>> {
+        let own = self.modules.iter().position(|m| m.file == file);
+        let others = (0..self.modules.len()).filter(|m| Some(*m) != own);
+        own.into_iter()
+            .chain(others)
+            .find_map(|m| match self.modules[m].uses.get(key) {
+                Some(Binding::Primitive(index)) => Some(self.primitives[*index].1.clone()),
+                _ => None,
+            })
+    }
+
+    /// `use std::primitives::chop [as name];`.
+    fn use_std_primitive(&mut self, module: usize, item: &ast::Use, path: &ast::Path) {
+        let segments = &path.segments;
+        let Some(name) = segments.get(2).filter(|_| segments.len() == 3) else {
+            let names: Vec<&str> = stdlib::PRIMITIVES.iter().map(|(n, _)| *n).collect();
+            self.diagnostics.push(
+                Diagnostic::error(path.span, "name one primitive of `std::primitives`").with_hint(format!(
+                    "write e.g. `use std::primitives::chop;` (there are {})",
+                    names.join(", ")
+                )),
+            );
+            return;
+        };
+        let Some((_, text)) = stdlib::PRIMITIVES.iter().find(|(n, _)| *n == name.name) else {
+            let mut diag =
+                Diagnostic::error(name.span, format!("the stdlib has no primitive `{}`", name.name))
+                    .with_label("not a stdlib primitive");
+            let names = stdlib::PRIMITIVES.iter().map(|(n, _)| *n);
+            if let Some(s) = suggest(&name.name, names) {
+                diag = diag.with_hint(format!("did you mean `std::primitives::{s}`?"));
+            } else {
+                let names: Vec<&str> = stdlib::PRIMITIVES.iter().map(|(n, _)| *n).collect();
+                diag = diag.with_hint(format!("stdlib primitives: {}", names.join(", ")));
+            }
+            self.diagnostics.push(diag);
+            return;
+        };
+        let file = self
+            .sources
+            .add(format!("std/primitives/{}.rhai", name.name), None, *text);
+        let alias = item.alias.as_ref().unwrap_or(name).clone();
+        self.bind_primitive(module, &alias, file, item.span);
     }
 
     fn std_module(&self, name: &str) -> Option<usize> {
@@ -343,7 +468,7 @@ impl Workspace {
         if path.segments.len() > 1 {
             return match self.resolve_path_target(module, path) {
                 Some(Binding::Item(m, name)) => self.item_or_failed(m, &name),
-                Some(Binding::Module(_)) => {
+                Some(Binding::Module(_) | Binding::Primitive(_)) => {
                     self.diagnostics.push(
                         Diagnostic::error(path.span, format!("`{}` is a module, not a value", path.text()))
                             .with_hint("name an item in it: `module::item`"),
@@ -363,6 +488,14 @@ impl Workspace {
         if let Some(binding) = self.modules[module].uses.get(name).cloned() {
             return match binding {
                 Binding::Item(m, item) => self.item_or_failed(m, &item),
+                Binding::Primitive(_) => {
+                    self.diagnostics.push(
+                        Diagnostic::error(path.span, format!("`{name}` is a primitive, not a value"))
+                            .with_label("a Rhai primitive")
+                            .with_hint(format!("use it as a part of a routine: `{name} {{ ... }}`")),
+                    );
+                    Lookup::Failed
+                }
                 Binding::Module(_) => {
                     self.diagnostics.push(Diagnostic::error(
                         path.span,

@@ -9,3 +9,11 @@ pub const FILES: &[(&str, &str)] = &[
     ("defaults", include_str!("../../stdlib/defaults.dig")),
     ("terrains", include_str!("../../stdlib/terrains.dig")),
 ];
+
+/// The stdlib's primitives (`stdlib/primitives/*.rhai`), `(name, source)`: `use
+/// std::primitives::<name>;` brings one into a file's scope.
+pub const PRIMITIVES: &[(&str, &str)] = &[
+    ("swivel", include_str!("../../stdlib/primitives/swivel.rhai")),
+    ("twist", include_str!("../../stdlib/primitives/twist.rhai")),
+    ("chop", include_str!("../../stdlib/primitives/chop.rhai")),
+];

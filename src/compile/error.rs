@@ -36,6 +36,9 @@ pub enum CompileError {
          too sharply to be sampled"
     )]
     DiveTooSharp { curve: f64, drag_length: f64 },
+    /// A user primitive's script failed (threw, broke a sandbox bound, returned a bad offset).
+    #[error(transparent)]
+    Primitive(#[from] crate::primitive::PrimitiveError),
 }
 
 /// `0.02 m/s`, or the bare number for a ratio (empty unit).

@@ -7,9 +7,10 @@
 //! 1. `validate`: the numbers the compiler divides by are finite and in range;
 //! 2. the cutting motion ([`cutting`]): plain PDS ([`pds`]) — penetration p → p_ds, at rest at
 //!    the corner, drag p_ds → p_de — or the smooth dive path ([`dive`], along a [`bezier`]) as one motion;
-//! 3. [`Modifier`]s on top — swivel and twist ([`oscillation`]) and any extra ones passed to
-//!    [`compile_with`] — each an attitude offset (and optional scoop-frame translation) asked once
-//!    per sample on [t0, t2];
+//! 3. [`Modifier`]s on top — swivel and twist ([`oscillation`]), any extra ones passed to
+//!    [`compile_with`], then the routine's user primitives (Rhai, [`crate::primitive`], asked
+//!    for every sample before any pose is built) — each an attitude offset (and optional
+//!    scoop-frame translation) per sample on [t0, t2];
 //! 4. the scoop rotation about the tool's pivot, unwinding every offset, then the lift (`scoop`).
 //!
 //! Every motion is timed by a rest-to-rest [`profile`] with bounded acceleration, stretched to a
@@ -105,6 +106,13 @@ pub fn compile_with(routine: &Routine, extra: &[&dyn Modifier]) -> Result<Trajec
         t1: k1 as f64 * DT,
         t2: k2 as f64 * DT,
     };
+    // User primitives run here, once per sample, before any pose is built.
+    let tables = routine
+        .primitives
+        .iter()
+        .map(|primitive| primitive.tabulate(&context, k1, k2))
+        .collect::<Result<Vec<_>, _>>()?;
+    modifiers.extend(tables.iter().map(|t| t as &dyn Modifier));
     let phase_ending_at_t2 = if k1 < k2 { Phase::Drag } else { Phase::Penetrate };
     let at_t2 = cutting.at(k2);
     let offset_at_t2 = total_offset(

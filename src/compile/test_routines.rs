@@ -34,6 +34,7 @@ pub(crate) fn paper_routine() -> Routine {
         swivel: None,
         twist: None,
         dive: None,
+        primitives: Vec::new(),
         controller: Controller {
             name: "raic_paper".to_string(),
             kind: ControllerKind::Raic,
