@@ -37,8 +37,15 @@ pub enum CompileError {
     )]
     DiveTooSharp { curve: f64, drag_length: f64 },
     /// A user primitive's script failed (threw, broke a sandbox bound, returned a bad offset).
+    /// (Boxed: it carries the script's location and text, and every other variant is small.)
     #[error(transparent)]
-    Primitive(#[from] crate::primitive::PrimitiveError),
+    Primitive(Box<crate::primitive::PrimitiveError>),
+}
+
+impl From<Box<crate::primitive::PrimitiveError>> for CompileError {
+    fn from(err: Box<crate::primitive::PrimitiveError>) -> Self {
+        CompileError::Primitive(err)
+    }
 }
 
 /// `0.02 m/s`, or the bare number for a ratio (empty unit).

@@ -49,7 +49,7 @@ impl UserPrimitive {
         context: &ModifierContext,
         k1: usize,
         k2: usize,
-    ) -> Result<Tabulated, PrimitiveError> {
+    ) -> Result<Tabulated, Box<PrimitiveError>> {
         let source = self.script.text();
         let params: Map = self
             .values

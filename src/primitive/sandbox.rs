@@ -84,7 +84,9 @@ pub fn build(limits: &Limits) -> Engine {
 /// Integer overloads of the float math functions, so a researcher can write `sin(1)` or
 /// `atan(1, 2)`; rhai would otherwise report "Function not found: sin (i64)".
 fn register_lenient_math(engine: &mut Engine) {
-    let unary: [(&str, fn(f64) -> f64); 17] = [
+    type Unary = fn(f64) -> f64;
+    type Binary = fn(f64, f64) -> f64;
+    let unary: [(&str, Unary); 17] = [
         ("sin", f64::sin),
         ("cos", f64::cos),
         ("tan", f64::tan),
@@ -107,8 +109,7 @@ fn register_lenient_math(engine: &mut Engine) {
         engine.register_fn(name, move |x: INT| f(x as f64));
     }
     engine.register_fn("log", |x: INT| (x as f64).log10());
-    let binary: [(&str, fn(f64, f64) -> f64); 3] =
-        [("atan", f64::atan2), ("hypot", f64::hypot), ("log", f64::log)];
+    let binary: [(&str, Binary); 3] = [("atan", f64::atan2), ("hypot", f64::hypot), ("log", f64::log)];
     for (name, f) in binary {
         engine.register_fn(name, move |x: INT, y: f64| f(x as f64, y));
         engine.register_fn(name, move |x: f64, y: INT| f(x, y as f64));

@@ -54,7 +54,7 @@ impl PartialEq for Script {
 
 impl Script {
     /// Compiles a script and reads its parameters; every problem is an error in the script.
-    pub fn load(file: FileId, name: &str, text: &str) -> Result<Script, PrimitiveError> {
+    pub fn load(file: FileId, name: &str, text: &str) -> Result<Script, Box<PrimitiveError>> {
         let source = ScriptText { file, name, text };
         let label = name.rsplit('/').next().unwrap_or(name);
         let ast = engine().compile(text).map_err(|err| {
@@ -89,7 +89,7 @@ impl Script {
                         ),
                     );
                     e.hint = Some(format!("write `{signature}`"));
-                    return Err(e);
+                    return Err(Box::new(e));
                 }
                 None => {
                     let mut e = source.error_in(
@@ -99,7 +99,7 @@ impl Script {
                     );
                     e.label = format!("needs `fn {function}`").replace("fn fn", "fn");
                     e.hint = Some(format!("a primitive defines `{signature}`"));
-                    return Err(e);
+                    return Err(Box::new(e));
                 }
             }
         }
@@ -141,7 +141,7 @@ fn read_params(
     source: &ScriptText<'_>,
     label: &str,
     declared: Dynamic,
-) -> Result<Vec<Param>, PrimitiveError> {
+) -> Result<Vec<Param>, Box<PrimitiveError>> {
     let at_params = source.function_span(PARAMS_FN);
     let type_name = declared.type_name();
     let Some(map) = declared.try_cast::<rhai::Map>() else {
@@ -151,7 +151,7 @@ fn read_params(
             format!("`params` must return a map of parameter names to unit strings, not {type_name}"),
         );
         e.hint = Some("write `fn params() { #{ amplitude: \"m\", frequency: \"rad/s\" } }`".into());
-        return Err(e);
+        return Err(Box::new(e));
     };
     let mut params = Vec::with_capacity(map.len());
     for (name, unit) in map {
@@ -160,11 +160,11 @@ fn read_params(
         let is_identifier = name.chars().next().is_some_and(|c| c.is_alphabetic() || c == '_')
             && name.chars().all(|c| c.is_alphanumeric() || c == '_');
         if !is_identifier {
-            return Err(source.error_in(
+            return Err(Box::new(source.error_in(
                 label,
                 span,
                 format!("parameter `{name}` is not a name a routine can write"),
-            ));
+            )));
         }
         let unit_type = unit.type_name();
         let Some(unit) = unit.into_immutable_string().ok() else {
@@ -176,7 +176,7 @@ fn read_params(
             e.hint = Some(format!(
                 "write `{name}: \"m\"` (or `\"rad\"`, `\"rad/s\"`, `\"\"` for a plain number)"
             ));
-            return Err(e);
+            return Err(Box::new(e));
         };
         let dim = parse_unit(&unit).map_err(|message| {
             let mut e = source.error_in(label, span, format!("parameter `{name}`: {message}"));
