@@ -148,6 +148,16 @@ mod tests {
         assert!(import_err.to_string().contains("import"), "{import_err}");
     }
 
+    /// Typos are errors, not silent `()`: an undefined variable when compiling, a missing map
+    /// property when running.
+    #[test]
+    fn misspelt_names_are_errors() {
+        let undefined = engine().compile("fn f() { amplitdue }").map(|_| ()).unwrap_err();
+        assert!(undefined.to_string().contains("amplitdue"), "{undefined}");
+        let property = eval("let p = #{ amplitude: 1.0 }; p.amplitdue").unwrap_err();
+        assert!(property.contains("amplitdue"), "{property}");
+    }
+
     #[test]
     fn print_goes_nowhere_and_bounds_hold() {
         assert!(eval("print(\"hi\"); debug(1); 1").is_ok());
