@@ -54,3 +54,15 @@ pub struct UserPrimitive {
     /// The part in the routine (diagnostics point here too).
     pub span: Span,
 }
+
+#[cfg(test)]
+mod tests {
+    /// Sweeps compile routines on rayon threads: a routine with primitives must cross them.
+    #[test]
+    fn routines_with_primitives_are_send_and_sync() {
+        fn assert_shareable<T: Clone + Send + Sync>() {}
+        assert_shareable::<crate::routine::Routine>();
+        assert_shareable::<super::UserPrimitive>();
+        assert_shareable::<&'static rhai::Engine>();
+    }
+}
