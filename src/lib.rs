@@ -33,6 +33,7 @@ pub mod geometry;
 pub mod parse;
 pub mod pipeline;
 pub mod plot;
+pub mod primitive;
 pub mod record;
 pub mod robot;
 pub mod routine;
