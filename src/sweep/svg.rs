@@ -9,6 +9,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 const PANEL_HEIGHT: u32 = 380;
 const TITLE_HEIGHT: u32 = 36;
 const CAPTION_LINE: u32 = 16;
+/// Line height of the labels under the bars.
+const LABEL_LINE: u32 = 13;
 const BASELINE_COLOR: RGBColor = RGBColor(150, 150, 150);
 const LEVEL_COLOR: RGBColor = RGBColor(49, 110, 170);
 const MARK_COLOR: RGBColor = RGBColor(190, 40, 30);
@@ -54,12 +56,19 @@ fn draw(
         )?;
     }
     let areas = body.split_evenly((1, figure.panels.len().max(1)));
+    let label_lines = figure
+        .panels
+        .iter()
+        .flat_map(|p| &p.bars)
+        .map(|b| axis_label(&b.label).len())
+        .max()
+        .unwrap_or(1) as u32;
     for (panel, area) in figure.panels.iter().zip(&areas) {
         let n = panel.bars.len().max(1);
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.terrain, ("sans-serif", 16))
             .margin(8)
-            .x_label_area_size(30)
+            .x_label_area_size(16 + LABEL_LINE * label_lines)
             .y_label_area_size(52)
             .build_cartesian_2d(0.0..n as f64, 0.0..figure.y_max_cm3)?;
         chart
@@ -75,14 +84,16 @@ fn draw(
             // The level's name under its bar, in pixels below the axis (labels are categories,
             // not numbers, so the mesh does not place them).
             let (px, py) = chart.backend_coord(&(x, 0.0));
-            root.draw(&Text::new(
-                bar.label.clone(),
-                (px, py + 8),
-                ("sans-serif", 11)
-                    .into_font()
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Center, VPos::Top)),
-            ))?;
+            for (line, text) in axis_label(&bar.label).into_iter().enumerate() {
+                root.draw(&Text::new(
+                    text.to_owned(),
+                    (px, py + 8 + (LABEL_LINE * line as u32) as i32),
+                    ("sans-serif", 11)
+                        .into_font()
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Center, VPos::Top)),
+                ))?;
+            }
             let color = if bar.baseline { BASELINE_COLOR } else { LEVEL_COLOR };
             let note = |text: String, y: f64| {
                 Text::new(
@@ -131,6 +142,18 @@ fn draw(
     Ok(())
 }
 
+/// A setting's label under its bar: a grid setting's `key=value, key=value` becomes one value a
+/// line (the title names the keys in order), so neighbouring labels do not overlap.
+fn axis_label(label: &str) -> Vec<&str> {
+    super::grid::split_top_level(label)
+        .into_iter()
+        .map(|part| {
+            let part = part.trim();
+            part.split_once('=').map_or(part, |(_, value)| value.trim())
+        })
+        .collect()
+}
+
 /// Breaks text into lines of at most `width` characters at spaces.
 fn wrap(text: &str, width: usize) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
@@ -150,6 +173,19 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
 mod tests {
     use super::*;
     use crate::sweep::figure::{Observation, Outcome, figure};
+
+    #[test]
+    fn a_grid_label_is_one_value_a_line_and_a_block_value_stays_whole() {
+        assert_eq!(
+            axis_label("rake.amplitude=2 deg, rake.frequency=pi/2 rad/s"),
+            ["2 deg", "pi/2 rad/s"]
+        );
+        assert_eq!(axis_label("baseline"), ["baseline"]);
+        assert_eq!(
+            axis_label("swivel={ amplitude: pi/16 rad, frequency: pi rad/s }, dive.curve=0.5"),
+            ["{ amplitude: pi/16 rad, frequency: pi rad/s }", "0.5"]
+        );
+    }
 
     #[test]
     fn the_svg_has_a_panel_per_terrain_a_bar_per_level_and_the_marks() {
