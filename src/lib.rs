@@ -6,7 +6,8 @@
 //! - **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
 //!   structure and ranges → [`routine::Routine`] (plain SI data).
 //! - **compile** ([`compile::compile`]): routine → [`compile::trajectory::Trajectory`], one
-//!   scoop-tip pose per 2 ms period.
+//!   scoop-tip pose per 2 ms period; user primitives ([`primitive`], Rhai in a sandbox) are
+//!   evaluated here, never in the 500 Hz loop.
 //! - **preflight** ([`robot::preflight::preflight`]): IK on one continuous branch, joint and
 //!   speed limits, the workspace box — before anything moves.
 //!
@@ -19,6 +20,7 @@
 //!
 //! - **sweep** ([`sweep`]): a routine's parameters over a grid of values × terrains × trials,
 //!   in parallel, to a CSV and a Fig. 4-style SVG.
+//! - **script tests** ([`script_test`]): the `test` items of scripts, run in the simulator.
 //!
 //! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
 

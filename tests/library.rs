@@ -104,8 +104,22 @@ fn every_dig_example_in_the_readme_checks() {
         }
     }
     assert!(!examples.is_empty(), "the README has no ```dig examples");
+    // Examples `use` the tutorial's Rhai primitives by a path beside the script, as a user
+    // would: they are checked in a folder holding copies of them.
+    let dir = std::env::temp_dir().join(format!("shovel-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let tutorial = support::repo().join("scripts/tutorial");
+    for entry in std::fs::read_dir(&tutorial).expect("scripts/tutorial") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "rhai") {
+            let name = path.file_name().expect("a file name");
+            std::fs::copy(&path, dir.join(name)).expect("copy a primitive");
+        }
+    }
     for (i, example) in examples.iter().enumerate() {
-        let (ws, _, diagnostics) = support::check_text(&format!("readme{i}"), example);
+        let path = dir.join(format!("readme{i}.dig"));
+        std::fs::write(&path, example).expect("write the example");
+        let (ws, _, diagnostics) = support::check(&path);
         assert!(
             diagnostics.is_empty(),
             "README example {i}:\n{example}\n{}",
