@@ -4,29 +4,15 @@
 
 mod support;
 
+use support::{shovel, text};
+
 use shovel::plot::{routine, style, traces};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn shovel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(args)
-        .current_dir(support::repo())
-        .output()
-        .expect("run shovel")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use std::process::Output;
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shovel-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
+    support::temp("plot", name)
 }
 
 fn arg(path: &Path) -> &str {

@@ -8,6 +8,8 @@
 
 mod support;
 
+use support::text;
+
 use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions, StopReason};
 use shovel::robot::preflight::HOME;
 use shovel::run::metrics::TrialMetrics;
@@ -29,16 +31,8 @@ fn loopback(last: u8) -> IpAddr {
     IpAddr::V4(Ipv4Addr::new(127, 0, 0, last))
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shovel-robot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
+    support::temp("robot", name)
 }
 
 fn emulator(ip: IpAddr, terrain: &str, seed: u64) -> EmulatorHandle {

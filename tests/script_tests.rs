@@ -5,27 +5,14 @@
 
 mod support;
 
+use support::{shovel, text};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 const OUTCOMES: &str = "tests/fixtures/test/outcomes.dig";
 
-fn shovel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(args)
-        .current_dir(support::repo())
-        .output()
-        .expect("run shovel")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shovel-test-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name)
+    support::temp("test-cli", name)
 }
 
 /// The block `shovel test` prints for one test: from its PASS/FAIL line to the next one.

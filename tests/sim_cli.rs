@@ -5,29 +5,15 @@
 
 mod support;
 
+use support::{shovel, text};
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::time::Duration;
 
-fn shovel(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(args)
-        .current_dir(support::repo())
-        .output()
-        .expect("run shovel")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shovel-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
+    support::temp("sim", name)
 }
 
 fn json_lines(output: &Output) -> Vec<serde_json::Value> {
@@ -305,30 +291,20 @@ fn the_same_simulation_twice_gives_identical_recordings() {
 #[test]
 fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
     let path = temp("interrupted.mcap");
-    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args([
-            "sim",
-            ABLATION,
-            "--routine",
-            "raic_pds",
-            "--terrain",
-            "gravel",
-            "--realtime",
-            "--record",
-        ])
-        .arg(&path)
-        .current_dir(support::repo())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start shovel");
-    std::thread::sleep(Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(killed.success());
-    let out = child.wait_with_output().expect("wait");
+    let out = support::interrupted(
+        &[
+            "sim".as_ref(),
+            ABLATION.as_ref(),
+            "--routine".as_ref(),
+            "raic_pds".as_ref(),
+            "--terrain".as_ref(),
+            "gravel".as_ref(),
+            "--realtime".as_ref(),
+            "--record".as_ref(),
+            path.as_os_str(),
+        ],
+        Duration::from_millis(1500),
+    );
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     let table = text(&out.stdout);
     assert!(

@@ -7,29 +7,16 @@
 
 mod support;
 
+use support::{shovel, text};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::time::Duration;
 
 const SHORT: &str = "tests/fixtures/sweep/short.dig";
 
-fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(args)
-        .current_dir(support::repo())
-        .output()
-        .expect("run shovel")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-/// A fresh, empty directory for one test's output.
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("shovel-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    support::temp("sweep", name)
 }
 
 fn read_csv(dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -308,31 +295,21 @@ fn merge_refuses_missing_duplicated_and_foreign_shards() {
 #[test]
 fn ctrl_c_stops_the_sweep_and_writes_what_finished() {
     let dir = temp("interrupted");
-    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args([
-            "sweep",
-            SHORT,
-            "--routine",
-            "short",
-            "--set",
-            "dive.curve=0.5,1",
-            "--trials",
-            "2000",
-            "--out",
-        ])
-        .arg(&dir)
-        .current_dir(support::repo())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start shovel");
-    std::thread::sleep(Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(killed.success());
-    let out = child.wait_with_output().expect("wait");
+    let out = support::interrupted(
+        &[
+            "sweep".as_ref(),
+            SHORT.as_ref(),
+            "--routine".as_ref(),
+            "short".as_ref(),
+            "--set".as_ref(),
+            "dive.curve=0.5,1".as_ref(),
+            "--trials".as_ref(),
+            "2000".as_ref(),
+            "--out".as_ref(),
+            dir.as_os_str(),
+        ],
+        Duration::from_millis(1500),
+    );
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     let (header, rows) = read_csv(&dir);
     assert!(rows.len() < 6000, "{} of 6000 trials", rows.len());

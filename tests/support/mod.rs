@@ -1,5 +1,5 @@
 //! Shared helpers for the integration tests: check a script the way `shovel check` does and
-//! collect its diagnostics.
+//! collect its diagnostics; run the `shovel` binary from the repository root; scratch paths.
 #![allow(dead_code)]
 
 use shovel::check::scope::Workspace;
@@ -11,6 +11,52 @@ use std::path::{Path, PathBuf};
 
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs the `shovel` binary from the repository root and waits for it.
+pub fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .expect("run shovel")
+}
+
+/// Starts `shovel` with `args`, sends it Ctrl-C (SIGINT) after `after`, and waits for it.
+pub fn interrupted<S: AsRef<std::ffi::OsStr>>(
+    args: &[S],
+    after: std::time::Duration,
+) -> std::process::Output {
+    use std::process::{Command, Stdio};
+    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(args)
+        .current_dir(repo())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shovel");
+    std::thread::sleep(after);
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    child.wait_with_output().expect("wait")
+}
+
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A path for one test's output under this suite's scratch folder (`shovel-SUITE-PID`), with
+/// whatever an earlier run left there removed.
+pub fn temp(suite: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shovel-{suite}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join(name);
+    let _ = std::fs::remove_file(&path);
+    let _ = std::fs::remove_dir_all(&path);
+    path
 }
 
 /// Checks, compiles and preflights every routine of a file, like `shovel check`.
