@@ -329,3 +329,41 @@ fn ctrl_c_stops_the_sweep_and_writes_what_finished() {
         text(&out.stderr)
     );
 }
+
+/// A user primitive's parameters are CSV columns in SI like the built-in ones: the swept one
+/// as written and in SI, every declared one as `part.param_si`, empty for the baseline that
+/// does not use the part.
+#[test]
+fn a_user_primitives_parameters_are_columns_in_si() {
+    let dir = temp("rake");
+    let out = shovel(&[
+        "sweep".as_ref(),
+        "scripts/tutorial/04_rake.dig".as_ref(),
+        "--routine".as_ref(),
+        "rake_gravel".as_ref(),
+        "--baseline".as_ref(),
+        "plain".as_ref(),
+        "--set".as_ref(),
+        "rake.amplitude=2 deg,8 deg".as_ref(),
+        "--trials".as_ref(),
+        "1".as_ref(),
+        "--out".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let (header, rows) = read_csv(&dir);
+    assert_eq!(rows.len(), 3);
+    let mut unique = header.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), header.len(), "every column once: {header:?}");
+    let number = |cell: &str| cell.parse::<f64>().unwrap_or(f64::NAN);
+    let amplitude = column(&header, &rows, "rake.amplitude_si");
+    assert_eq!(amplitude[0], "", "the baseline has no rake");
+    assert!((number(amplitude[1]) - 2f64.to_radians()).abs() < 1e-15);
+    assert!((number(amplitude[2]) - 8f64.to_radians()).abs() < 1e-15);
+    // The unswept parameter keeps the routine's own value: π/2 rad/s.
+    let frequency = column(&header, &rows, "rake.frequency_si");
+    assert_eq!(frequency[0], "");
+    assert!((number(frequency[1]) - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+}

@@ -35,19 +35,26 @@ pub fn table(
     seed: u64,
     done: &[(Job, Outcome)],
 ) -> Table {
+    let routines: Vec<&crate::routine::Routine> = prepared.iter().map(|p| &p.setting.routine).collect();
+    // A swept primitive parameter already has its `KEY_si` column.
+    let mut primitives = params::primitive_columns(&routines);
+    primitives.retain(|key| !axes.iter().any(|axis| &axis.key == key));
     Table {
-        header: results::header(axes),
+        header: results::header(axes, &primitives),
         rows: done
             .iter()
             .map(|(job, outcome)| {
-                results::row(
+                let setting = &prepared[job.setting].setting;
+                let mut row = results::row(
                     job,
-                    &prepared[job.setting].setting,
+                    setting,
                     axes.len(),
                     &terrains[job.terrain],
                     job.seed(seed),
                     outcome,
-                )
+                );
+                row.extend(params::primitive_values(&setting.routine, &primitives));
+                row
             })
             .collect(),
     }

@@ -18,6 +18,38 @@ pub fn values(routine: &Routine) -> Vec<String> {
         .collect()
 }
 
+/// The user primitives' parameters the routines use, as `part.parameter` keys in first-seen
+/// order: their columns follow the built-in ones (a routine without the part leaves them empty).
+pub fn primitive_columns(routines: &[&Routine]) -> Vec<String> {
+    let mut keys: Vec<String> = Vec::new();
+    for routine in routines {
+        for primitive in &routine.primitives {
+            for (param, _) in &primitive.values {
+                let key = format!("{}.{param}", primitive.name);
+                if !keys.contains(&key) {
+                    keys.push(key);
+                }
+            }
+        }
+    }
+    keys
+}
+
+/// A routine's cells for [`primitive_columns`]: SI values at full precision, empty where the
+/// routine does not use the part.
+pub fn primitive_values(routine: &Routine, keys: &[String]) -> Vec<String> {
+    keys.iter()
+        .map(|key| {
+            routine
+                .primitives
+                .iter()
+                .flat_map(|p| p.values.iter().map(move |(param, v)| (p.name.as_str(), param, v)))
+                .find(|(name, param, _)| key.split_once('.') == Some((name, param.as_str())))
+                .map_or_else(String::new, |(_, _, v)| v.to_string())
+        })
+        .collect()
+}
+
 type Column = (&'static str, String);
 
 /// One list, so names and values cannot drift apart: `None` yields the names with empty cells.

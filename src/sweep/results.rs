@@ -42,8 +42,9 @@ pub enum ResultsError {
     BadJob { path: String, row: usize, text: String },
 }
 
-/// The header for a sweep over `axes`.
-pub fn header(axes: &[Axis]) -> Vec<String> {
+/// The header for a sweep over `axes` whose routines use the user primitives' parameters
+/// `primitives` (`chop.amplitude`, from [`params::primitive_columns`]; written `KEY_si`).
+pub fn header(axes: &[Axis], primitives: &[String]) -> Vec<String> {
     let mut header: Vec<String> = vec!["job".into(), "setting".into()];
     for axis in axes {
         header.push(axis.key.clone());
@@ -67,10 +68,12 @@ pub fn header(axes: &[Axis]) -> Vec<String> {
         .map(String::from),
     );
     header.extend(params::names().into_iter().map(String::from));
+    header.extend(primitives.iter().map(|key| format!("{key}_si")));
     header
 }
 
-/// The row of one job, matching [`header`] for the sweep's axes.
+/// The row of one job, matching [`header`] for the sweep's axes up to the user primitives'
+/// columns ([`params::primitive_values`] gives those).
 pub fn row(
     job: &Job,
     setting: &Setting,
