@@ -81,8 +81,9 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
     if errors > 0 { exit::USER } else { exit::OK }
 }
 
-/// Diagnostics in file and position order, so output is stable.
-fn sorted(ws: &Workspace, mut diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
+/// Diagnostics in file and position order, each once (a test item's routine reports its
+/// routine's problems again), so output is stable.
+pub(super) fn sorted(ws: &Workspace, mut diagnostics: Vec<Diagnostic>) -> Vec<Diagnostic> {
     diagnostics.sort_by(|a, b| {
         let name = |d: &Diagnostic| ws.sources.get(d.span.file).name.clone();
         (name(a), a.span.start).cmp(&(name(b), b.span.start))

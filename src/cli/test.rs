@@ -41,8 +41,8 @@ pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
         }
     }
     if has_errors(&ws.diagnostics) {
-        let mut diagnostics = std::mem::take(&mut ws.diagnostics);
-        diagnostics.dedup();
+        let taken = std::mem::take(&mut ws.diagnostics);
+        let diagnostics = super::check::sorted(&ws, taken);
         eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
         eprintln!("error: the scripts do not check; no test was run");
         return exit::USER;

@@ -38,16 +38,16 @@ pub fn primitive_columns(routines: &[&Routine]) -> Vec<String> {
 /// A routine's cells for [`primitive_columns`]: SI values at full precision, empty where the
 /// routine does not use the part.
 pub fn primitive_values(routine: &Routine, keys: &[String]) -> Vec<String> {
-    keys.iter()
-        .map(|key| {
-            routine
-                .primitives
-                .iter()
-                .flat_map(|p| p.values.iter().map(move |(param, v)| (p.name.as_str(), param, v)))
-                .find(|(name, param, _)| key.split_once('.') == Some((name, param.as_str())))
-                .map_or_else(String::new, |(_, _, v)| v.to_string())
-        })
-        .collect()
+    let value = |key: &String| {
+        let (part, param) = key.split_once('.')?;
+        let primitive = routine.primitives.iter().find(|p| p.name == part)?;
+        primitive
+            .values
+            .iter()
+            .find(|(name, _)| name == param)
+            .map(|(_, v)| v.to_string())
+    };
+    keys.iter().map(|key| value(key).unwrap_or_default()).collect()
 }
 
 type Column = (&'static str, String);
