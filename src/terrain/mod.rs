@@ -525,7 +525,8 @@ impl TerrainModel {
         let mut out = EdgeCut::default();
         let (mut depth_sum, mut density_sum, mut depth_max) = (0.0, 0.0, 0.0f64);
         let (mut load, mut moment) = (0.0, Vector3::zeros());
-        let has_obstacles = self.obstacles.iter().any(Option::is_some);
+        let near = self.obstacles_near(&m.tcp);
+        let has_obstacles = near.iter().any(|&n| n);
         // Along the edge everything is linear in y: the point, the cell ahead of it and its path
         // velocity v̄ + ω̄ × y ŷ.
         let ahead_offset = m.cut_direction * cell;
@@ -535,7 +536,7 @@ impl TerrainModel {
             let point = m.tcp + arm;
             if has_obstacles {
                 let mut in_rock = false;
-                for (obstacle, sum) in self.obstacles.iter().zip(contacts.iter_mut()) {
+                for ((obstacle, sum), _) in self.obstacles.iter().zip(contacts.iter_mut()).zip(near).filter(|x| x.1) {
                     if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
                     {
                         sum.add(penetration, &normal, &arm, &m.displacement_at(&arm));
@@ -706,6 +707,7 @@ impl TerrainModel {
         let (mut steel_force, mut steel_torque) = (Vector3::zeros(), Vector3::zeros());
         let (mut face_force, mut face_torque) = (Vector3::zeros(), Vector3::zeros());
         let has_obstacles = self.obstacles.iter().any(Option::is_some);
+        let near = self.obstacles_near(&m.tcp);
         let bed_top = self.map.top();
         let cell = self.map.cell_size();
         let heap_height = self.contents.heap_height(self.shape.width, self.bulk.repose);
@@ -741,11 +743,16 @@ impl TerrainModel {
             let moved = m.displacement_at(&arm);
             state.engagement = (state.engagement + moved.dot(&outward) / ELASTIC_TRAVEL).clamp(0.0, 1.0);
             if steel && has_obstacles {
-                for (obstacle, sum) in self.obstacles.iter().zip(contacts.iter_mut()) {
+                for ((obstacle, sum), _) in self.obstacles.iter().zip(contacts.iter_mut()).zip(near).filter(|x| x.1) {
                     if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
                     {
                         sum.add(penetration, &normal, &arm, &moved);
                     }
+                }
+                if point.z >= bed_top {
+                    // Above the highest point of the bed: the obstacle was all it could touch.
+                    state.stick = Vector3::zeros();
+                    continue;
                 }
             }
             // The bed beside the face, one cell out: a side plate feels the uncut bed next to the
@@ -821,6 +828,13 @@ impl TerrainModel {
         out.steel = wrench(steel_force, steel_torque);
         out.faces = wrench(face_force, face_torque);
         out
+    }
+
+    /// Which obstacles the scoop at `tcp` may touch this step (the rest need no per-point test).
+    #[inline]
+    fn obstacles_near(&self, tcp: &Vector3<f64>) -> [bool; 2] {
+        self.obstacles
+            .map(|o| o.is_some_and(|o| o.may_touch(tcp, self.plates.reach)))
     }
 
     /// Puts `volume` back on the bed under `at`; what misses the box is lost. Small spills on

@@ -23,6 +23,9 @@ use nalgebra::Vector3;
 /// Tangential travel (m) over which contact friction builds to its sliding value.
 pub const STICK_TRAVEL: f64 = 1e-3;
 
+/// Slack on [`Obstacle::may_touch`] (m): far above rounding, far below a step's travel.
+const TOUCH_MARGIN: f64 = 1e-3;
+
 /// One obstacle's outward normal and penetration at a point, if the point is inside it.
 #[derive(Debug, Clone, Copy)]
 pub enum Obstacle {
@@ -76,6 +79,18 @@ impl Obstacle {
         match self {
             Obstacle::Rock(rock) => rock.friction,
             Obstacle::Bedrock { friction, .. } => *friction,
+        }
+    }
+
+    /// Whether any point within `radius` of `centre` can be inside the obstacle: the scoop's
+    /// bounding sphere, so a step far from the obstacle skips the per-point tests (which would
+    /// all find nothing). Conservative by [`TOUCH_MARGIN`].
+    #[inline]
+    pub fn may_touch(&self, centre: &Vector3<f64>, radius: f64) -> bool {
+        let reach = radius + TOUCH_MARGIN;
+        match self {
+            Obstacle::Rock(rock) => (centre - rock.center).norm_squared() < (rock.radius + reach).powi(2),
+            Obstacle::Bedrock { point, normal, .. } => (centre - point).dot(normal) < reach,
         }
     }
 
@@ -306,5 +321,45 @@ mod tests {
             friction: 0.5,
         });
         assert!((bedded.stiffness() - 4e4).abs() < 1e-6);
+    }
+
+    /// `may_touch` only ever skips what would find nothing: for scoop spheres all around each
+    /// obstacle, every point inside the sphere that is inside the obstacle has its sphere
+    /// reported as touching; and a sphere well away from it is not (the test is not trivially
+    /// true).
+    #[test]
+    fn may_touch_never_skips_a_point_inside_the_obstacle() {
+        let slope = Obstacle::bedrock(
+            &Bedrock {
+                from: Vector2::new(0.55, -0.18),
+                to: Vector2::new(0.25, -0.10),
+                stiffness: 2e5,
+                friction: 0.5,
+            },
+            [0.15, -0.45],
+            [0.75, 0.45],
+        )
+        .expect("plane");
+        let mut rng = fastrand::Rng::with_seed(3);
+        let mut uniform = |low: f64, high: f64| low + (high - low) * rng.f64();
+        for obstacle in [rock(), slope] {
+            let (mut inside, mut skipped) = (0, 0);
+            for _ in 0..20_000 {
+                let centre = Vector3::new(uniform(0.2, 0.6), uniform(-0.2, 0.2), uniform(-0.35, 0.0));
+                let radius = uniform(0.0, 0.12);
+                let direction = Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
+                let Some(direction) = direction.try_normalize(1e-9) else {
+                    continue;
+                };
+                let point = centre + direction * radius;
+                let touch = obstacle.may_touch(&centre, radius);
+                if obstacle.penetration(&point).is_some() {
+                    inside += 1;
+                    assert!(touch, "{centre} r {radius}: {point} is inside");
+                }
+                skipped += usize::from(!touch);
+            }
+            assert!(inside > 100 && skipped > 1000, "inside {inside}, skipped {skipped}");
+        }
     }
 }

@@ -65,6 +65,9 @@ pub struct Plates {
     /// y of each edge sample along the cutting edge (x = 0, z = 0), spaced at most one
     /// height-map cell (a cell crossed diagonally by a yawed edge may be cut a step late).
     pub edge_samples: Vec<f64>,
+    /// The farthest element centre or edge sample from the TCP (m): the sphere about the TCP
+    /// that holds every point the terrain tests against an obstacle.
+    pub reach: f64,
     /// Width each edge sample stands for (m).
     pub edge_sample_width: f64,
 }
@@ -152,13 +155,19 @@ impl Plates {
             (along, across),
         );
         let samples = ((width / cell - 1e-9).ceil() as usize + 1).clamp(2, MAX_EDGE_SAMPLES);
-        let edge_samples = (0..samples)
+        let edge_samples: Vec<f64> = (0..samples)
             .map(|k| -width / 2.0 + width * k as f64 / (samples - 1) as f64)
             .collect();
+        let reach = elements
+            .iter()
+            .map(|e| e.position.norm())
+            .chain(edge_samples.iter().map(|y: &f64| y.abs()))
+            .fold(0.0, f64::max);
         Self {
             elements,
             edge_samples,
             edge_sample_width: width / samples as f64,
+            reach,
         }
     }
 

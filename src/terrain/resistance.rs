@@ -203,26 +203,63 @@ impl EarthmovingFactors {
     /// N-factors for rake `alpha`, internal friction `phi`, wall friction `delta` (rad), β*
     /// found on a 0.1° grid over (0, 90°). `None` when no failure plane gives a positive wedge.
     pub fn solve(alpha: f64, phi: f64, delta: f64) -> Option<Self> {
-        let cot = |x: f64| x.cos() / x.sin();
+        Self::solve_on(&FailurePlanes::new(phi), alpha, delta)
+    }
+
+    /// As [`EarthmovingFactors::solve`], on failure planes tabulated for the material's φ.
+    fn solve_on(planes: &FailurePlanes, alpha: f64, delta: f64) -> Option<Self> {
+        let cot_alpha = cot(alpha);
+        let (sin_ad, cos_ad) = (alpha + delta).sin_cos();
         let mut best: Option<Self> = None;
-        for step in 1..900 {
-            let beta = (step as f64 * 0.1).to_radians();
-            let d = (alpha + delta).cos() + (alpha + delta).sin() * cot(beta + phi);
+        for ((&beta, &cot_beta), &cot_beta_phi) in planes.beta.iter().zip(&planes.cot_beta).zip(&planes.cot_beta_phi) {
+            let d = cos_ad + sin_ad * cot_beta_phi;
             if !(d > 1e-9) {
                 continue;
             }
-            let n_gamma = (cot(alpha) + cot(beta)) / (2.0 * d);
+            let n_gamma = (cot_alpha + cot_beta) / (2.0 * d);
             if n_gamma > 0.0 && best.is_none_or(|b| n_gamma < b.n_gamma) {
                 best = Some(Self {
                     n_gamma,
-                    n_cohesion: (1.0 + cot(beta) * cot(beta + phi)) / d,
+                    n_cohesion: (1.0 + cot_beta * cot_beta_phi) / d,
                     n_surcharge: 2.0 * n_gamma,
                     failure_angle: beta,
-                    cot_failure: cot(beta),
+                    cot_failure: cot_beta,
                 });
             }
         }
         best
+    }
+}
+
+fn cot(x: f64) -> f64 {
+    x.cos() / x.sin()
+}
+
+/// Failure planes searched for β*: 0.1° … 89.9°.
+const FAILURE_PLANES: usize = 899;
+
+/// The candidate failure planes β with cot β and cot(β + φ): they depend on the material only,
+/// so the table's 71 rake angles share one set of trigonometry.
+struct FailurePlanes {
+    beta: [f64; FAILURE_PLANES],
+    cot_beta: [f64; FAILURE_PLANES],
+    cot_beta_phi: [f64; FAILURE_PLANES],
+}
+
+impl FailurePlanes {
+    fn new(phi: f64) -> Self {
+        let mut planes = Self {
+            beta: [0.0; FAILURE_PLANES],
+            cot_beta: [0.0; FAILURE_PLANES],
+            cot_beta_phi: [0.0; FAILURE_PLANES],
+        };
+        for i in 0..FAILURE_PLANES {
+            let beta = ((i + 1) as f64 * 0.1).to_radians();
+            planes.beta[i] = beta;
+            planes.cot_beta[i] = cot(beta);
+            planes.cot_beta_phi[i] = cot(beta + phi);
+        }
+        planes
     }
 }
 
@@ -249,11 +286,11 @@ impl EarthmovingTable {
             failure_angle: 0.0,
             cot_failure: 0.0,
         };
+        let planes = FailurePlanes::new(material.friction);
         let mut factors = [fallback; TABLE_LEN];
         for (k, slot) in factors.iter_mut().enumerate() {
             let alpha = MIN_RAKE + (k as f64 * TABLE_STEP_DEG).to_radians();
-            *slot = EarthmovingFactors::solve(alpha, material.friction, material.wall_friction)
-                .unwrap_or(fallback);
+            *slot = EarthmovingFactors::solve_on(&planes, alpha, material.wall_friction).unwrap_or(fallback);
         }
         Self { factors }
     }
