@@ -45,6 +45,10 @@ pub struct Arm {
     joint_speed: f64,
     pub joints: Joints,
     pub joint_velocity: Joints,
+    /// The IK branch of `branch_of`: a solution found on the branch is on it (the solver tags
+    /// it so), which saves the five sines and cosines of [`ur5e::Branch::of`] a tick.
+    branch: ur5e::Branch,
+    branch_of: Joints,
 }
 
 impl Arm {
@@ -55,7 +59,18 @@ impl Arm {
             joint_speed: cell.joint_speed,
             joints: [0.0; 6],
             joint_velocity: [0.0; 6],
+            branch: ur5e::Branch::of(&[0.0; 6]),
+            branch_of: [0.0; 6],
         }
+    }
+
+    /// The branch the arm is on (cached for the joints it was last computed for).
+    fn branch(&mut self) -> ur5e::Branch {
+        if self.branch_of != self.joints {
+            self.branch = ur5e::Branch::of(&self.joints);
+            self.branch_of = self.joints;
+        }
+        self.branch
     }
 
     /// Places the arm at `joints`, at rest.
@@ -68,10 +83,12 @@ impl Arm {
     pub fn follow(&mut self, pose: &Pose, tick: u64) -> Result<(), ArmError> {
         let flange = self.tool.flange_pose(pose);
         let previous = self.joints;
-        let q = ur5e::inverse_on_branch(&flange, ur5e::Branch::of(&previous))
+        let branch = self.branch();
+        let on_branch = ur5e::inverse_on_branch(&flange, branch)
             .and_then(|q| ur5e::unwrap_near(&q, &previous))
-            .filter(|q| ur5e::joint_distance(q, &previous) < BRANCH_JUMP)
-            .or_else(|| ur5e::nearest(&flange, &previous));
+            .filter(|q| ur5e::joint_distance(q, &previous) < BRANCH_JUMP);
+        let kept_branch = on_branch.is_some();
+        let q = on_branch.or_else(|| ur5e::nearest(&flange, &previous));
         let Some(q) = q else {
             let p = flange.translation.vector;
             return Err(ArmError::Unreachable {
@@ -111,6 +128,9 @@ impl Arm {
         }
         self.joints = q;
         self.joint_velocity = velocity;
+        if kept_branch {
+            self.branch_of = q;
+        }
         Ok(())
     }
 

@@ -80,7 +80,11 @@ pub struct AttractorStep {
 /// φ̃_i = max(0, tanh(f_i · e_i)): the exit term. A force that points the way the plan lies
 /// from the attractor (the plan retreats along the felt force) reopens both gains.
 pub fn exit_gain(wrench: &Vector6<f64>, error: &Vector6<f64>) -> Vector6<f64> {
-    Vector6::from_fn(|i, _| (wrench[i] * error[i]).tanh().max(0.0))
+    Vector6::from_fn(|i, _| {
+        // tanh keeps the sign, so a product that is not positive (or NaN) gives 0 without it.
+        let product = wrench[i] * error[i];
+        if product > 0.0 { product.tanh() } else { 0.0 }
+    })
 }
 
 /// A plan–attractor gap below this (m or rad) is rounding in `diff`, not a gap: without the
