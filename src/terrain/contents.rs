@@ -128,12 +128,13 @@ impl Contents {
     }
 
     /// Height of the heap ahead of a blade of `width` (m): a prism of triangular section at the
-    /// repose angle, V = w h² / (2 tan ψ), so h = √(2 V tan ψ / w) \[est\].
-    pub fn heap_height(&self, width: f64, repose: f64) -> f64 {
+    /// repose angle, V = w h² / (2 tan ψ), so h = √(2 V tan ψ / w) \[est\]. Takes tan ψ, which
+    /// the terrain computes once.
+    pub fn heap_height(&self, width: f64, tan_repose: f64) -> f64 {
         if !(self.heap > 0.0) || !(width > 0.0) {
             return 0.0;
         }
-        (2.0 * self.heap * repose.tan().max(0.0) / width).sqrt()
+        (2.0 * self.heap * tan_repose.max(0.0) / width).sqrt()
     }
 
     /// The held material's centroid in the scoop frame (m): mid-floor, a quarter of the way up.
@@ -209,6 +210,6 @@ mod tests {
         let spilled = c.spill_above(300e-6);
         assert!((spilled - 600e-6).abs() < 1e-15);
         assert!((c.held + c.heap + spilled - 1100e-6).abs() < 1e-15);
-        assert!(c.heap_height(0.1, REPOSE) > 0.0);
+        assert!(c.heap_height(0.1, REPOSE.tan()) > 0.0);
     }
 }

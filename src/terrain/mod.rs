@@ -502,7 +502,7 @@ impl TerrainModel {
         let surcharge = if self.contents.heap > 0.0 {
             let cot_rake = (1.0 - sin_rake * sin_rake).max(0.0).sqrt() / sin_rake;
             let wedge = self.mean_depth * (cot_rake + factors.cot_failure.min(20.0));
-            let height = self.contents.heap_height(self.shape.width, self.bulk.repose);
+            let height = self.contents.heap_height(self.shape.width, self.bulk.tan_repose);
             let base = if height > 0.0 {
                 2.0 * self.contents.heap / (self.shape.width * height)
             } else {
@@ -710,7 +710,7 @@ impl TerrainModel {
         let near = self.obstacles_near(&m.tcp);
         let bed_top = self.map.top();
         let cell = self.map.cell_size();
-        let heap_height = self.contents.heap_height(self.shape.width, self.bulk.repose);
+        let heap_height = self.contents.heap_height(self.shape.width, self.bulk.tan_repose);
         // The bed a scoop's size away around its middle: what a bearing failure under a floor or
         // a lid must lift.
         let middle = m.tcp - m.x_axis * (0.5 * self.shape.length);
