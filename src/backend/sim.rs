@@ -50,7 +50,8 @@ impl Medium for TerrainModel {
 }
 
 /// The reading a protective stop tripped on (filtered; the torque about the cell's point), or,
-/// when a joint's limit stopped the arm, that limit (with the last filtered wrench, at the TCP).
+/// when a joint's limit stopped the arm, that limit with the safety system's last reading (the
+/// same quantities: filtered, torque about the cell's point).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StopCause {
     pub tick: u64,
@@ -67,6 +68,8 @@ pub struct SimBackend<M: Medium> {
     pstop: ProtectiveStop,
     pose: Pose,
     wrench: Vector6<f64>,
+    /// |f| and |τ| of the last reading, as the protective stop takes them.
+    last_reading: (f64, f64),
     safety: Safety,
     tick: u64,
     pub stop_cause: Option<StopCause>,
@@ -85,6 +88,7 @@ impl<M: Medium> SimBackend<M> {
             pstop: ProtectiveStop::new(&cell.limits, tool),
             pose: Pose::identity(),
             wrench: Vector6::zeros(),
+            last_reading: (0.0, 0.0),
             safety: Safety::Normal,
             tick: 0,
             stop_cause: None,
@@ -121,6 +125,7 @@ impl<M: Medium> Backend for SimBackend<M> {
         self.arm.place(joints);
         self.pose = *pose;
         self.wrench = Vector6::zeros();
+        self.last_reading = (0.0, 0.0);
         self.safety = Safety::Normal;
         self.pstop.reset();
         self.tick = 0;
@@ -155,8 +160,7 @@ impl<M: Medium> Backend for SimBackend<M> {
                 | ArmError::JointLimit { .. }
                 | ArmError::BranchSwitch { .. }),
             ) => {
-                let force = self.wrench.fixed_rows::<3>(0).norm();
-                let torque = self.wrench.fixed_rows::<3>(3).norm();
+                let (force, torque) = self.last_reading;
                 self.protective_stop(force, torque, Some(limit));
                 return Ok(());
             }
@@ -166,6 +170,7 @@ impl<M: Medium> Backend for SimBackend<M> {
         self.pose = *pose;
         let reading = self.pstop.read(&raw, pose);
         self.wrench = reading.wrench;
+        self.last_reading = (reading.force, reading.torque);
         if reading.tripped {
             self.protective_stop(reading.force, reading.torque, None);
         }
@@ -320,6 +325,78 @@ mod tests {
         match backend.stop_cause.and_then(|cause| cause.joint) {
             Some(ArmError::BranchSwitch { tick: 1, joint, .. }) => assert!((1..=6).contains(&joint)),
             other => panic!("expected a branch-jump stop at tick 1, got {other:?}"),
+        }
+    }
+
+    /// A joint's stop reports the safety system's last reading as a force stop would: under the
+    /// stdlib cell a drag at the edge makes torque about the flange (17.7 cm above the edge),
+    /// none about the TCP.
+    #[test]
+    fn a_joint_stop_reports_the_torque_about_the_cells_point() {
+        let limits = paper_routine().cell.limits;
+        let (mut backend, trajectory) = started_with(Drag(40.0), limits);
+        let in_drag = trajectory
+            .samples
+            .iter()
+            .position(|s| s.pose.translation.vector.z < -0.14)
+            .expect("the plan goes below −0.14 m")
+            + 200;
+        for sample in &trajectory.samples[1..in_drag] {
+            backend.command(&sample.pose).expect("follows");
+        }
+        assert_eq!(backend.safety, Safety::Normal, "40 N is under both limits");
+        let here = trajectory.samples[in_drag].pose;
+        let turned = pose(here.translation.vector, 0.3 + std::f64::consts::PI, 0.5, 0.0);
+        backend.command(&turned).expect("a stop, not an error");
+        let cause = backend.stop_cause.expect("a stop");
+        assert!(
+            matches!(cause.joint, Some(ArmError::JointSpeed { .. })),
+            "{cause:?}"
+        );
+        assert!((cause.force - 40.0).abs() < 1.0, "{cause:?}");
+        assert!(
+            cause.torque > 0.1 * 40.0,
+            "40 N at ≥ 10 cm from the flange: {cause:?}"
+        );
+    }
+
+    /// The arm stops on a joint's position limit, not only on its speed: with the limit set just
+    /// beyond where the joints start, following the plan drives one joint past it.
+    #[test]
+    fn a_joint_driven_past_its_position_limit_is_a_protective_stop() {
+        let (_, trajectory) = started(Air);
+        let start = trajectory.joints[0];
+        let limit = start.iter().fold(0.0f64, |m, q| m.max(q.abs())) + 1e-3;
+        let beyond = trajectory
+            .joints
+            .iter()
+            .position(|q| q.iter().any(|a| a.abs() > limit))
+            .expect("the plan takes a joint past the start's largest angle");
+        let mut routine = paper_routine();
+        routine.cell.joint_limit = limit;
+        let mut backend = SimBackend::new(&routine.tool, &routine.cell, Air);
+        backend.start(&trajectory.samples[0].pose, &start).expect("start");
+        for sample in &trajectory.samples[1..beyond] {
+            backend.command(&sample.pose).expect("follows");
+        }
+        assert_eq!(
+            backend.safety,
+            Safety::Normal,
+            "every joint still within ±{limit}"
+        );
+        backend
+            .command(&trajectory.samples[beyond].pose)
+            .expect("a stop, not an error");
+        assert_eq!(backend.safety, Safety::ProtectiveStop);
+        match backend.stop_cause.and_then(|cause| cause.joint) {
+            Some(ArmError::JointLimit { joint, value, .. }) => {
+                assert!(value.abs() > limit, "joint {joint} at {value}");
+                assert!(
+                    (trajectory.joints[beyond][joint - 1].abs() - value.abs()).abs() < 1e-9,
+                    "the joint the plan takes past the limit"
+                );
+            }
+            other => panic!("expected a joint-limit stop, got {other:?}"),
         }
     }
 

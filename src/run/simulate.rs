@@ -78,16 +78,19 @@ pub fn simulate_trial(
     let metrics = TrialMetrics::of(routine, &terrain.name, seed, volume_cm3, &outcome);
     if let Some(r) = recorder {
         if let Some(cause) = backend.stop_cause {
+            let reading = format!(
+                "|f| = {:.1} N, |τ| = {:.2} N·m about the {} (cell limits {} N, {} N·m)",
+                cause.force,
+                cause.torque,
+                routine.cell.limits.about.name(),
+                routine.cell.limits.force,
+                routine.cell.limits.torque
+            );
             let why = match cause.joint {
-                Some(limit) => format!("protective stop: the safety system's joint limit, {limit}"),
-                None => format!(
-                    "protective stop: |f| = {:.1} N, |τ| = {:.2} N·m about the {} (cell limits {} N, {} N·m)",
-                    cause.force,
-                    cause.torque,
-                    routine.cell.limits.about.name(),
-                    routine.cell.limits.force,
-                    routine.cell.limits.torque
-                ),
+                Some(limit) => {
+                    format!("protective stop: the safety system's joint limit, {limit}; {reading}")
+                }
+                None => format!("protective stop: {reading}"),
             };
             r.event(cause.tick, Level::Warning, why);
         }

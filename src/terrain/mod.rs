@@ -536,7 +536,13 @@ impl TerrainModel {
             let point = m.tcp + arm;
             if has_obstacles {
                 let mut in_rock = false;
-                for ((obstacle, sum), _) in self.obstacles.iter().zip(contacts.iter_mut()).zip(near).filter(|x| x.1) {
+                for ((obstacle, sum), _) in self
+                    .obstacles
+                    .iter()
+                    .zip(contacts.iter_mut())
+                    .zip(near)
+                    .filter(|x| x.1)
+                {
                     if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
                     {
                         sum.add(penetration, &normal, &arm, &m.displacement_at(&arm));
@@ -743,7 +749,13 @@ impl TerrainModel {
             let moved = m.displacement_at(&arm);
             state.engagement = (state.engagement + moved.dot(&outward) / ELASTIC_TRAVEL).clamp(0.0, 1.0);
             if steel && has_obstacles {
-                for ((obstacle, sum), _) in self.obstacles.iter().zip(contacts.iter_mut()).zip(near).filter(|x| x.1) {
+                for ((obstacle, sum), _) in self
+                    .obstacles
+                    .iter()
+                    .zip(contacts.iter_mut())
+                    .zip(near)
+                    .filter(|x| x.1)
+                {
                     if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
                     {
                         sum.add(penetration, &normal, &arm, &moved);

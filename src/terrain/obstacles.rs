@@ -359,7 +359,10 @@ mod tests {
                 }
                 skipped += usize::from(!touch);
             }
-            assert!(inside > 100 && skipped > 1000, "inside {inside}, skipped {skipped}");
+            assert!(
+                inside > 100 && skipped > 1000,
+                "inside {inside}, skipped {skipped}"
+            );
         }
     }
 }

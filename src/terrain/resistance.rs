@@ -211,7 +211,9 @@ impl EarthmovingFactors {
         let cot_alpha = cot(alpha);
         let (sin_ad, cos_ad) = (alpha + delta).sin_cos();
         let mut best: Option<Self> = None;
-        for ((&beta, &cot_beta), &cot_beta_phi) in planes.beta.iter().zip(&planes.cot_beta).zip(&planes.cot_beta_phi) {
+        for ((&beta, &cot_beta), &cot_beta_phi) in
+            planes.beta.iter().zip(&planes.cot_beta).zip(&planes.cot_beta_phi)
+        {
             let d = cos_ad + sin_ad * cot_beta_phi;
             if !(d > 1e-9) {
                 continue;
