@@ -5,7 +5,8 @@
 //! position or speed limit is a protective stop too — a UR5e's safety system enforces both
 //! limits by stopping the arm — and so is one that would make a joint jump to another IK branch
 //! within a period, far past its speed limit. A compliant controller can get there at run time
-//! (a stalled tool lurching free under RAIC) where preflight proved the plan itself safe. After
+//! (a tool stalled under RAIC curling the scoop where it stands, short of the plan) where
+//! preflight proved the plan itself safe. After
 //! a P-stop the arm holds where it is and further commands are ignored, as on the robot.
 
 use super::arm::{Arm, ArmError};
