@@ -139,3 +139,60 @@ impl Arm {
         self.joint_velocity = [0.0; 6];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compile::test_routines::stdlib_equipment;
+    use crate::robot::preflight::HOME;
+
+    /// The scoop pose that puts the flange where joints `q` put it.
+    fn scoop_at(tool: &Tool, q: &Joints) -> Pose {
+        ur5e::forward(q) * tool.flange.inverse()
+    }
+
+    /// Turns wrist 3 by `speed` (rad/s) for one period from `HOME`.
+    fn wrist_turn(speed: f64) -> (Arm, Result<(), ArmError>) {
+        let (cell, tool) = stdlib_equipment();
+        let mut arm = Arm::new(&tool, &cell);
+        arm.place(&HOME);
+        let mut q = HOME;
+        q[5] += speed * DT;
+        let result = arm.follow(&scoop_at(&tool, &q), 1);
+        (arm, result)
+    }
+
+    /// The speed limit is the cell's, to within its 1e-6 slack: 0.1 % under it the arm follows,
+    /// 0.1 % over it the command is refused and the arm stays.
+    #[test]
+    fn the_speed_limit_is_the_cells_to_a_part_in_a_thousand() {
+        let limit = stdlib_equipment().0.joint_speed;
+        let (arm, under) = wrist_turn(0.999 * limit);
+        assert_eq!(under, Ok(()));
+        assert!(
+            (arm.joint_velocity[5] - 0.999 * limit).abs() < 1e-6 * limit,
+            "{:?}",
+            arm.joint_velocity
+        );
+        let (arm, over) = wrist_turn(1.001 * limit);
+        match over {
+            Err(ArmError::JointSpeed { joint: 6, speed, .. }) => assert!(speed > limit),
+            other => panic!("expected wrist 3's speed limit, got {other:?}"),
+        }
+        assert_eq!(arm.joints, HOME, "a refused command leaves the arm where it was");
+    }
+
+    /// The branch the arm follows is the branch of its joints: kept across its own moves, and
+    /// found again when it is placed elsewhere (here with the wrist flipped).
+    #[test]
+    fn the_branch_followed_is_the_branch_of_the_joints() {
+        let (mut arm, result) = wrist_turn(1.0);
+        assert_eq!(result, Ok(()));
+        assert_eq!(arm.branch(), ur5e::Branch::of(&arm.joints));
+        let mut flipped = HOME;
+        flipped[4] = -flipped[4];
+        assert_ne!(ur5e::Branch::of(&flipped), ur5e::Branch::of(&HOME));
+        arm.place(&flipped);
+        assert_eq!(arm.branch(), ur5e::Branch::of(&flipped));
+    }
+}
