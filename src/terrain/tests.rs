@@ -577,3 +577,24 @@ fn period_two_force_jumps_are_under_one_percent_of_ticks() {
     assert!(ticks > 100_000, "{ticks} ticks");
     assert!(zigzags * 100 < ticks, "{zigzags} period-2 jumps in {ticks} ticks");
 }
+
+/// Spilled material lands where it spilled: a spill on one spot gathers until a batch, then
+/// rises the bed around that spot (and only there), and what landed is counted as returned.
+#[test]
+fn a_spill_lands_on_the_bed_where_it_spilled() {
+    let mut model = model(&terrain(sand()), 0);
+    let at = Vector3::new(0.45, 0.05, 0.0);
+    let far = Vector3::new(0.30, -0.10, 0.0);
+    let before = |m: &TerrainModel, p: &Vector3<f64>| m.map.height_at(p.x, p.y).expect("in the box");
+    let (at_before, far_before) = (before(&model, &at), before(&model, &far));
+    model.put_back(at, 0.5 * FALLING_BATCH);
+    assert_eq!(before(&model, &at), at_before, "half a batch waits to land");
+    model.put_back(at, 0.5 * FALLING_BATCH);
+    assert!(before(&model, &at) > at_before, "a batch lands on its spot");
+    assert_eq!(before(&model, &far), far_before, "and nowhere far from it");
+    assert!(
+        (model.returned - FALLING_BATCH).abs() < 1e-15,
+        "{}",
+        model.returned
+    );
+}
