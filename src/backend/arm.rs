@@ -162,13 +162,16 @@ mod tests {
         (arm, result)
     }
 
-    /// The speed limit is the cell's, to within its 1e-6 slack: 0.1 % under it the arm follows,
-    /// 0.1 % over it the command is refused and the arm stays.
+    /// The speed limit is the cell's, to within its 1e-6 slack: at it and 0.1 % under it the arm
+    /// follows, 0.1 % over it the command is refused and the arm stays.
     #[test]
     fn the_speed_limit_is_the_cells_to_a_part_in_a_thousand() {
         let limit = stdlib_equipment().0.joint_speed;
         let (arm, under) = wrist_turn(0.999 * limit);
         assert_eq!(under, Ok(()));
+        // Exactly at the limit is allowed: the slack absorbs the IK's rounding, as preflight's
+        // does, so a plan preflight passed at the limit runs.
+        assert_eq!(wrist_turn(limit).1, Ok(()));
         assert!(
             (arm.joint_velocity[5] - 0.999 * limit).abs() < 1e-6 * limit,
             "{:?}",
