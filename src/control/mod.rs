@@ -181,6 +181,25 @@ pub(crate) mod tests {
     use crate::geometry::pose;
     use nalgebra::Vector3;
 
+    /// "Arrived" is within 2 mm and 1° of the final pose, each on its own.
+    #[test]
+    fn arrived_means_within_2_mm_and_1_degree() {
+        let target = pose(Vector3::new(0.3, 0.0, -0.1), 0.0, 0.5, 0.0);
+        let off = |dx: f64, yaw_deg: f64| {
+            pose(
+                target.translation.vector + Vector3::new(dx, 0.0, 0.0),
+                yaw_deg.to_radians(),
+                0.5,
+                0.0,
+            )
+        };
+        assert!(arrived(&off(0.0019, 0.0), &target));
+        assert!(!arrived(&off(0.0021, 0.0), &target));
+        assert!(arrived(&off(0.0, 0.99), &target));
+        assert!(!arrived(&off(0.0, 1.01), &target));
+        assert!(!arrived(&off(0.0021, 1.01), &target));
+    }
+
     /// The paper's controller (K, B and the RAIC tuning) of either kind.
     pub(crate) fn paper(kind: ControllerKind) -> Controller {
         Controller {

@@ -428,6 +428,33 @@ mod tests {
         }
     }
 
+    /// The edge stays in the box in every phase that cuts — penetrate, drag and the scoop's
+    /// rotation — and may leave it only on the lift out.
+    #[test]
+    fn the_box_holds_in_every_phase_but_the_lift() {
+        for phase in [Phase::Penetrate, Phase::Drag, Phase::Scoop, Phase::Lift] {
+            let samples: Vec<Sample> = line(
+                Vector3::new(0.3, 0.0, -0.17),
+                Vector3::new(0.1, 0.0, -0.17),
+                0.04,
+                PI,
+                PI / 6.0,
+            )
+            .into_iter()
+            .map(|s| Sample { phase, ..s })
+            .collect();
+            let outside = matches!(
+                preflight(&samples, &scoop(), &lab(), &HOME),
+                Err(Failure {
+                    problem: Problem::OutsideBox { .. },
+                    phase: failed_in,
+                    ..
+                }) if failed_in == phase
+            );
+            assert_eq!(outside, phase != Phase::Lift, "{phase:?}");
+        }
+    }
+
     #[test]
     fn a_fast_yaw_oscillation_trips_the_joint_speed_and_the_rate_limit() {
         // 0.6 rad at 12 rad/s: 7.2 rad/s of yaw, over both the joints' and the cell's limit.

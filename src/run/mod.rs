@@ -315,6 +315,34 @@ mod tests {
         ));
     }
 
+    /// A steady 5 N lift everywhere, under every limit.
+    struct SteadyLift;
+
+    impl crate::backend::sim::Medium for SteadyLift {
+        fn step(&mut self, _: &Pose, _: &Pose, _: f64) -> Vector6<f64> {
+            Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+        }
+        fn held_volume(&self) -> f64 {
+            0.0
+        }
+    }
+
+    /// The spring (750 N/m) holds the tool 6.7 mm off the final pose under a steady 5 N, more
+    /// than the 2 mm of "arrived": the run ends on the settle timeout, 3 s (1,500 ticks) after the
+    /// plan, and counts as complete.
+    #[test]
+    fn a_tool_held_off_the_final_pose_ends_on_the_settle_timeout_3_s_after_the_plan() {
+        let (trajectory, outcome) = run_on(&paper_routine(), SteadyLift, false);
+        assert_eq!(outcome.ending, Ending::SettleTimeout);
+        let last = trajectory.samples.len() as u64 - 1;
+        assert_eq!(outcome.ticks, last + 1500, "3 s at 2 ms");
+        assert_eq!(outcome.completion, 100.0);
+        let offset = (outcome.final_pose.translation.vector
+            - trajectory.samples[last as usize].pose.translation.vector)
+            .norm();
+        assert!((offset - 5.0 / 750.0).abs() < 5e-4, "held {offset} m off");
+    }
+
     /// Pushes up with 80 N once the edge is 4 cm below the surface (z = −0.14 m).
     struct HardPan;
 
