@@ -212,4 +212,19 @@ mod tests {
         assert!((c.held + c.heap + spilled - 1100e-6).abs() < 1e-15);
         assert!(c.heap_height(0.1, REPOSE.tan()) > 0.0);
     }
+
+    /// The heap is a prism of triangular section at the repose angle across the blade: its
+    /// height h gives back its volume, V = w h² / (2 tan ψ); a steeper repose stacks it higher.
+    #[test]
+    fn the_heap_is_a_prism_at_the_repose_angle() {
+        let heap = Contents {
+            held: 0.0,
+            heap: 100e-6,
+        };
+        let (width, tan_repose) = (0.07, REPOSE.tan());
+        let h = heap.heap_height(width, tan_repose);
+        assert!((width * h * h / (2.0 * tan_repose) - 100e-6).abs() < 1e-15, "h = {h}");
+        assert!(heap.heap_height(width, 1.2 * tan_repose) > h);
+        assert_eq!(Contents::default().heap_height(width, tan_repose), 0.0);
+    }
 }
