@@ -10,7 +10,6 @@ use nalgebra::Vector6;
 use shovel::backend::arm::ArmError;
 use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
-use shovel::check::scope::Workspace;
 use shovel::compile::trajectory::{Phase, Trajectory};
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
@@ -22,14 +21,7 @@ use shovel::terrain::TerrainModel;
 mod support;
 
 fn ablation(name: &str) -> (Routine, Trajectory) {
-    let path = support::repo().join("scripts/paper/ablation.dig");
-    let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, &path).expect("ablation.dig checks");
-    let routine = checked
-        .routines
-        .into_iter()
-        .find(|r| r.name == name)
-        .expect("the ablation routine");
+    let routine = support::routine(&support::repo().join("scripts/paper/ablation.dig"), name);
     let (trajectory, _) = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
     (routine, trajectory)
 }

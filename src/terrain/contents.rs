@@ -223,7 +223,10 @@ mod tests {
         };
         let (width, tan_repose) = (0.07, REPOSE.tan());
         let h = heap.heap_height(width, tan_repose);
-        assert!((width * h * h / (2.0 * tan_repose) - 100e-6).abs() < 1e-15, "h = {h}");
+        assert!(
+            (width * h * h / (2.0 * tan_repose) - 100e-6).abs() < 1e-15,
+            "h = {h}"
+        );
         assert!(heap.heap_height(width, 1.2 * tan_repose) > h);
         assert_eq!(Contents::default().heap_height(width, tan_repose), 0.0);
     }

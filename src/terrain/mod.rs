@@ -277,6 +277,32 @@ pub struct TerrainModel {
     packing: f64,
 }
 
+/// Adds the contact of `point` (at `arm` from the TCP, moved by `moved()` this step) with each
+/// obstacle `near` marks to `contacts`; whether the point is inside any of them.
+#[inline]
+fn touch(
+    obstacles: &[Option<Obstacle>; 2],
+    near: [bool; 2],
+    point: &Vector3<f64>,
+    arm: &Vector3<f64>,
+    moved: impl Fn() -> Vector3<f64>,
+    contacts: &mut [ContactSum; 2],
+) -> bool {
+    let mut inside = false;
+    for ((obstacle, sum), _) in obstacles
+        .iter()
+        .zip(contacts.iter_mut())
+        .zip(near)
+        .filter(|x| x.1)
+    {
+        if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(point)) {
+            sum.add(penetration, &normal, arm, &moved());
+            inside = true;
+        }
+    }
+    inside
+}
+
 impl TerrainModel {
     /// Builds the bed (seeded roughness and packing), the scoop's elements and the obstacles.
     pub fn new(terrain: &Terrain, cell: &Cell, tool: &Tool, seed: u64) -> Result<Self, TerrainError> {
@@ -534,24 +560,17 @@ impl TerrainModel {
         for &y in &self.plates.edge_samples {
             let arm = m.y_axis * y;
             let point = m.tcp + arm;
-            if has_obstacles {
-                let mut in_rock = false;
-                for ((obstacle, sum), _) in self
-                    .obstacles
-                    .iter()
-                    .zip(contacts.iter_mut())
-                    .zip(near)
-                    .filter(|x| x.1)
-                {
-                    if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
-                    {
-                        sum.add(penetration, &normal, &arm, &m.displacement_at(&arm));
-                        in_rock = true;
-                    }
-                }
-                if in_rock {
-                    continue;
-                }
+            if has_obstacles
+                && touch(
+                    &self.obstacles,
+                    near,
+                    &point,
+                    &arm,
+                    || m.displacement_at(&arm),
+                    contacts,
+                )
+            {
+                continue;
             }
             let ahead = point + ahead_offset;
             let Some(ahead_index) = self.map.index(ahead.x, ahead.y) else {
@@ -749,18 +768,7 @@ impl TerrainModel {
             let moved = m.displacement_at(&arm);
             state.engagement = (state.engagement + moved.dot(&outward) / ELASTIC_TRAVEL).clamp(0.0, 1.0);
             if steel && has_obstacles {
-                for ((obstacle, sum), _) in self
-                    .obstacles
-                    .iter()
-                    .zip(contacts.iter_mut())
-                    .zip(near)
-                    .filter(|x| x.1)
-                {
-                    if let Some((penetration, normal)) = obstacle.as_ref().and_then(|o| o.penetration(&point))
-                    {
-                        sum.add(penetration, &normal, &arm, &moved);
-                    }
-                }
+                touch(&self.obstacles, near, &point, &arm, || moved, contacts);
                 if point.z >= bed_top {
                     // Above the highest point of the bed: the obstacle was all it could touch.
                     state.stick = Vector3::zeros();

@@ -202,6 +202,21 @@ mod tests {
     use super::*;
     use nalgebra::Vector2;
 
+    /// A bedrock plane through (x, z) points `from` and `to` over the lab box's footprint.
+    fn plane(from: (f64, f64), to: (f64, f64)) -> Obstacle {
+        Obstacle::bedrock(
+            &Bedrock {
+                from: Vector2::new(from.0, from.1),
+                to: Vector2::new(to.0, to.1),
+                stiffness: 2e5,
+                friction: 0.5,
+            },
+            [0.15, -0.45],
+            [0.75, 0.45],
+        )
+        .expect("plane")
+    }
+
     fn rock() -> Obstacle {
         Obstacle::Rock(Rock {
             center: Vector3::new(0.38, 0.0, -0.20),
@@ -238,17 +253,7 @@ mod tests {
     /// multiple of it.
     #[test]
     fn flat_contact_has_the_given_stiffness() {
-        let plane = Obstacle::bedrock(
-            &Bedrock {
-                from: Vector2::new(0.55, -0.18),
-                to: Vector2::new(0.25, -0.18),
-                stiffness: 2e5,
-                friction: 0.5,
-            },
-            [0.15, -0.45],
-            [0.75, 0.45],
-        )
-        .expect("plane");
+        let plane = plane((0.55, -0.18), (0.25, -0.18));
         let mut sum = ContactSum::default();
         for k in 0..24 {
             let p = Vector3::new(0.40 + 0.005 * k as f64, 0.0, -0.182);
@@ -263,17 +268,7 @@ mod tests {
     /// at 0.25 m; its normal tilts toward +x (up the slope is toward the robot).
     #[test]
     fn slope_geometry() {
-        let plane = Obstacle::bedrock(
-            &Bedrock {
-                from: Vector2::new(0.55, -0.18),
-                to: Vector2::new(0.25, -0.13),
-                stiffness: 2e5,
-                friction: 0.5,
-            },
-            [0.15, -0.45],
-            [0.75, 0.45],
-        )
-        .expect("plane");
+        let plane = plane((0.55, -0.18), (0.25, -0.13));
         assert!(plane.penetration(&Vector3::new(0.25, 0.3, -0.131)).is_some());
         assert!(plane.penetration(&Vector3::new(0.25, 0.3, -0.129)).is_none());
         assert!(plane.penetration(&Vector3::new(0.55, 0.0, -0.179)).is_none());
@@ -329,17 +324,7 @@ mod tests {
     /// true).
     #[test]
     fn may_touch_never_skips_a_point_inside_the_obstacle() {
-        let slope = Obstacle::bedrock(
-            &Bedrock {
-                from: Vector2::new(0.55, -0.18),
-                to: Vector2::new(0.25, -0.10),
-                stiffness: 2e5,
-                friction: 0.5,
-            },
-            [0.15, -0.45],
-            [0.75, 0.45],
-        )
-        .expect("plane");
+        let slope = plane((0.55, -0.18), (0.25, -0.10));
         let mut rng = fastrand::Rng::with_seed(3);
         let mut uniform = |low: f64, high: f64| low + (high - low) * rng.f64();
         for obstacle in [rock(), slope] {
