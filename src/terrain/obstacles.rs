@@ -318,12 +318,12 @@ mod tests {
         assert!((bedded.stiffness() - 4e4).abs() < 1e-6);
     }
 
-    /// `may_touch` only ever skips what would find nothing: for scoop spheres all around each
-    /// obstacle, every point inside the sphere that is inside the obstacle has its sphere
-    /// reported as touching; and a sphere well away from it is not (the test is not trivially
-    /// true).
+    /// `may_touch` only ever skips what would find nothing, and skips what is clear: for scoop
+    /// spheres all around each obstacle, every point of a sphere that is inside the obstacle has
+    /// its sphere reported as touching, and every sphere clear of it by more than the margin is
+    /// reported as not.
     #[test]
-    fn may_touch_never_skips_a_point_inside_the_obstacle() {
+    fn may_touch_skips_what_is_clear_and_nothing_inside() {
         let slope = plane((0.55, -0.18), (0.25, -0.10));
         let mut rng = fastrand::Rng::with_seed(3);
         let mut uniform = |low: f64, high: f64| low + (high - low) * rng.f64();
@@ -341,6 +341,15 @@ mod tests {
                 if obstacle.penetration(&point).is_some() {
                     inside += 1;
                     assert!(touch, "{centre} r {radius}: {point} is inside");
+                }
+                // And the bound is tight: a sphere clear of the obstacle by more than the margin
+                // is skipped.
+                let clearance = match &obstacle {
+                    Obstacle::Rock(rock) => (centre - rock.center).norm() - rock.radius - radius,
+                    Obstacle::Bedrock { point, normal, .. } => (centre - point).dot(normal) - radius,
+                };
+                if clearance > 2.0 * TOUCH_MARGIN {
+                    assert!(!touch, "{centre} r {radius} is {clearance} m clear");
                 }
                 skipped += usize::from(!touch);
             }
