@@ -278,8 +278,9 @@ pub struct TerrainModel {
 }
 
 /// Adds the contact of `point` (at `arm` from the TCP, moved by `moved()` this step) with each
-/// obstacle `near` marks to `contacts`; whether the point is inside any of them.
-#[inline]
+/// obstacle `near` marks to `contacts`; whether the point is inside any of them. Always inlined:
+/// as a call it costs the step ~550 instructions a tick (callgrind) in the two loops it serves.
+#[inline(always)]
 fn touch(
     obstacles: &[Option<Obstacle>; 2],
     near: [bool; 2],
