@@ -360,6 +360,22 @@ mod tests {
         assert!((f_slate - 8.3).abs() < 0.2, "{f_slate}");
     }
 
+    /// A smooth vertical blade (α 90°, δ 0) is Rankine's passive wall: the wedge's critical plane
+    /// lies at 45° − φ/2 and the factors are K_p/2, 2√K_p and K_p, K_p = tan²(45° + φ/2) — for
+    /// φ = 30°, β* 30°, N_γ 1.5, N_c 2√3, N_q 3.
+    #[test]
+    fn a_smooth_vertical_blade_meets_rankines_passive_pressure() {
+        let phi = 30f64.to_radians();
+        let f = EarthmovingFactors::solve(FRAC_PI_2, phi, 0.0).expect("wedge");
+        let k_p = (std::f64::consts::FRAC_PI_4 + phi / 2.0).tan().powi(2);
+        assert!((k_p - 3.0).abs() < 1e-12);
+        assert!((f.failure_angle.to_degrees() - 30.0).abs() < 1e-9, "{f:?}");
+        assert!((f.cot_failure - 3f64.sqrt()).abs() < 1e-9, "{f:?}");
+        assert!((f.n_gamma - k_p / 2.0).abs() < 1e-9, "{f:?}");
+        assert!((f.n_cohesion - 2.0 * k_p.sqrt()).abs() < 1e-9, "{f:?}");
+        assert!((f.n_surcharge - k_p).abs() < 1e-9, "{f:?}");
+    }
+
     /// The table interpolates the direct solution.
     #[test]
     fn table_matches_direct_solution() {
