@@ -84,7 +84,7 @@ impl Obstacle {
 
     /// Whether any point within `radius` of `centre` can be inside the obstacle: the scoop's
     /// bounding sphere, so a step far from the obstacle skips the per-point tests (which would
-    /// all find nothing). Conservative by [`TOUCH_MARGIN`].
+    /// all find nothing). Conservative by a millimetre (`TOUCH_MARGIN`).
     #[inline]
     pub fn may_touch(&self, centre: &Vector3<f64>, radius: f64) -> bool {
         let reach = radius + TOUCH_MARGIN;
