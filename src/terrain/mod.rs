@@ -422,7 +422,9 @@ impl TerrainModel {
         // 2. Cut. Rake: the floor's angle to horizontal (the FEE is a horizontal-cutting model).
         let rake = (-m.x_axis.z).clamp(-1.0, 1.0).asin().clamp(MIN_RAKE, MAX_RAKE);
         let sin_rake = rake.sin();
-        let edge = self.cut(&m, rake, &mut contacts);
+        // The obstacles the scoop may touch this step: the edge and the plates test only those.
+        let near = self.obstacles_near(&m.tcp);
+        let edge = self.cut(&m, rake, near, &mut contacts);
         self.removed += edge.volume;
 
         // 3. Intake.
@@ -464,7 +466,7 @@ impl TerrainModel {
             let lever = -m.x_axis * (edge.mean_depth / (3.0 * sin_rake));
             parts.fibres += wrench(against * tear, lever.cross(&(against * tear)));
         }
-        let pressed = self.press(&m, blocked, fill, &mut contacts);
+        let pressed = self.press(&m, blocked, fill, near, &mut contacts);
         parts.plates = pressed.steel;
         parts.faces = pressed.faces;
 
@@ -521,7 +523,7 @@ impl TerrainModel {
     }
 
     /// Phase 2: the edge samples lower the bed to the edge and meet the cutting force.
-    fn cut(&mut self, m: &Motion, rake: f64, contacts: &mut [ContactSum; 2]) -> EdgeCut {
+    fn cut(&mut self, m: &Motion, rake: f64, near: [bool; 2], contacts: &mut [ContactSum; 2]) -> EdgeCut {
         let sin_rake = rake.sin();
         let factors = self.fee.at(rake);
         // The heap's weight spread over the failure wedge's surface, d (cot α + cot β*) long
@@ -552,8 +554,7 @@ impl TerrainModel {
         let mut out = EdgeCut::default();
         let (mut depth_sum, mut density_sum, mut depth_max) = (0.0, 0.0, 0.0f64);
         let (mut load, mut moment) = (0.0, Vector3::zeros());
-        let near = self.obstacles_near(&m.tcp);
-        let has_obstacles = near.iter().any(|&n| n);
+        let any_near = near.iter().any(|&n| n);
         // Along the edge everything is linear in y: the point, the cell ahead of it and its path
         // velocity v̄ + ω̄ × y ŷ.
         let ahead_offset = m.cut_direction * cell;
@@ -561,7 +562,7 @@ impl TerrainModel {
         for &y in &self.plates.edge_samples {
             let arm = m.y_axis * y;
             let point = m.tcp + arm;
-            if has_obstacles
+            if any_near
                 && touch(
                     &self.obstacles,
                     near,
@@ -728,12 +729,18 @@ impl TerrainModel {
     /// Phase 5: RFT and wall friction on every element below the bed, the load's faces as far
     /// as `blocked` (the mouth) and `fill` (the lid) make them faces; plates loosen what they
     /// sweep; obstacle contact is gathered in `contacts`.
-    fn press(&mut self, m: &Motion, blocked: f64, fill: f64, contacts: &mut [ContactSum; 2]) -> Pressed {
+    fn press(
+        &mut self,
+        m: &Motion,
+        blocked: f64,
+        fill: f64,
+        near: [bool; 2],
+        contacts: &mut [ContactSum; 2],
+    ) -> Pressed {
         let mut out = Pressed::default();
         let (mut steel_force, mut steel_torque) = (Vector3::zeros(), Vector3::zeros());
         let (mut face_force, mut face_torque) = (Vector3::zeros(), Vector3::zeros());
         let has_obstacles = self.obstacles.iter().any(Option::is_some);
-        let near = self.obstacles_near(&m.tcp);
         let bed_top = self.map.top();
         let cell = self.map.cell_size();
         let heap_height = self.contents.heap_height(self.shape.width, self.bulk.tan_repose);
