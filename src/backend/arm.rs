@@ -169,14 +169,14 @@ mod tests {
         let limit = stdlib_equipment().0.joint_speed;
         let (arm, under) = wrist_turn(0.999 * limit);
         assert_eq!(under, Ok(()));
-        // Exactly at the limit is allowed: the slack absorbs the IK's rounding, as preflight's
-        // does, so a plan preflight passed at the limit runs.
-        assert_eq!(wrist_turn(limit).1, Ok(()));
         assert!(
             (arm.joint_velocity[5] - 0.999 * limit).abs() < 1e-6 * limit,
             "{:?}",
             arm.joint_velocity
         );
+        // Exactly at the limit is allowed: the slack absorbs the IK's rounding, as preflight's
+        // does, so a plan preflight passed at the limit runs.
+        assert_eq!(wrist_turn(limit).1, Ok(()));
         let (arm, over) = wrist_turn(1.001 * limit);
         match over {
             Err(ArmError::JointSpeed { joint: 6, speed, .. }) => assert!(speed > limit),

@@ -294,37 +294,45 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_command_too_fast_for_a_joint_is_a_protective_stop_naming_tick_and_joint() {
+    /// Commands `pose` from the plan's start at rest: the command is a protective stop (not an
+    /// error), the arm stays where it was, and the stop names the joint limit it hit.
+    fn joint_stop_at_the_start(pose_of: impl Fn(&Pose) -> Pose) -> ArmError {
         let (mut backend, trajectory) = started(Air);
-        let here = trajectory.samples[0].pose;
         let joints = backend.arm.joints;
-        // Yaw the tool by 0.3 rad in one period: the wrist would turn at ~150 rad/s.
-        let turned = pose(here.translation.vector, 0.3 + std::f64::consts::PI, 0.5, 0.0);
-        backend.command(&turned).expect("a stop, not an error");
+        backend
+            .command(&pose_of(&trajectory.samples[0].pose))
+            .expect("a stop, not an error");
         assert_eq!(backend.safety, Safety::ProtectiveStop);
         assert_eq!(backend.arm.joints, joints, "the arm stays where it was");
-        match backend.stop_cause.and_then(|cause| cause.joint) {
-            Some(ArmError::JointSpeed { tick: 1, joint, .. }) => assert!((1..=6).contains(&joint)),
+        backend
+            .stop_cause
+            .and_then(|cause| cause.joint)
+            .expect("a joint's stop")
+    }
+
+    #[test]
+    fn a_command_too_fast_for_a_joint_is_a_protective_stop_naming_tick_and_joint() {
+        // Yaw the tool by 0.3 rad in one period: the wrist would turn at ~150 rad/s.
+        let limit = joint_stop_at_the_start(|here| {
+            pose(here.translation.vector, 0.3 + std::f64::consts::PI, 0.5, 0.0)
+        });
+        match limit {
+            ArmError::JointSpeed { tick: 1, joint, .. } => assert!((1..=6).contains(&joint)),
             other => panic!("expected a joint-speed stop at tick 1, got {other:?}"),
         }
     }
 
     #[test]
     fn a_command_that_needs_a_joint_to_jump_branches_is_a_protective_stop() {
-        let (mut backend, trajectory) = started(Air);
-        let here = trajectory.samples[0].pose;
-        let joints = backend.arm.joints;
         // Move the tool 0.4 m sideways in one period: the base would turn by more than 0.5 rad.
-        let moved = Pose::from_parts(
-            (here.translation.vector + Vector3::new(0.0, 0.4, 0.0)).into(),
-            here.rotation,
-        );
-        backend.command(&moved).expect("a stop, not an error");
-        assert_eq!(backend.safety, Safety::ProtectiveStop);
-        assert_eq!(backend.arm.joints, joints, "the arm stays where it was");
-        match backend.stop_cause.and_then(|cause| cause.joint) {
-            Some(ArmError::BranchSwitch { tick: 1, joint, .. }) => assert!((1..=6).contains(&joint)),
+        let limit = joint_stop_at_the_start(|here| {
+            Pose::from_parts(
+                (here.translation.vector + Vector3::new(0.0, 0.4, 0.0)).into(),
+                here.rotation,
+            )
+        });
+        match limit {
+            ArmError::BranchSwitch { tick: 1, joint, .. } => assert!((1..=6).contains(&joint)),
             other => panic!("expected a branch-jump stop at tick 1, got {other:?}"),
         }
     }

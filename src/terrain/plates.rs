@@ -221,4 +221,25 @@ mod tests {
         assert_eq!((y[0], y[y.len() - 1]), (-tool.width / 2.0, tool.width / 2.0));
         assert!(y.windows(2).all(|w| w[1] - w[0] <= 0.005 + 1e-12));
     }
+
+    /// `reach` bounds every point the terrain tests against an obstacle (element centres and
+    /// edge samples) and is attained by one of them: a sphere of that radius is the tightest
+    /// that holds them all.
+    #[test]
+    fn the_reach_is_the_farthest_tested_point() {
+        let plates = Plates::new(&scoop(), 0.005);
+        let distances: Vec<f64> = plates
+            .elements
+            .iter()
+            .map(|e| e.position.norm())
+            .chain(plates.edge_samples.iter().map(|y| y.abs()))
+            .collect();
+        assert!(distances.iter().all(|&d| d <= plates.reach));
+        assert!(distances.iter().any(|&d| d == plates.reach));
+        assert!(
+            plates.reach > 0.05,
+            "the back plate is 8 cm behind the edge: {}",
+            plates.reach
+        );
+    }
 }
