@@ -235,7 +235,7 @@ mod tests {
             .chain(plates.edge_samples.iter().map(|y| y.abs()))
             .collect();
         assert!(distances.iter().all(|&d| d <= plates.reach));
-        assert!(distances.iter().any(|&d| d == plates.reach));
+        assert!(distances.contains(&plates.reach));
         assert!(
             plates.reach > 0.05,
             "the back plate is 8 cm behind the edge: {}",
