@@ -58,8 +58,8 @@ fn parse_and_check_5000_lines(bencher: divan::Bencher) {
 fn compile_and_preflight_paper_routine(bencher: divan::Bencher) {
     let routine = paper_routine();
     bencher.bench(|| {
-        let (trajectory, passed) = pipeline::compile_and_preflight(&routine, &HOME).expect("passes");
-        (trajectory.len(), passed.joints.len())
+        let planned = pipeline::compile_and_preflight(&routine, &HOME).expect("passes");
+        (planned.trajectory().len(), planned.joints().len())
     });
 }
 

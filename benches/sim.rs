@@ -8,10 +8,10 @@ use nalgebra::Vector6;
 use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
 use shovel::check::scope::Workspace;
-use shovel::compile::trajectory::Trajectory;
+
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
-use shovel::robot::preflight::HOME;
+use shovel::robot::preflight::{HOME, Planned};
 use shovel::routine::Routine;
 use shovel::run::simulate::{Pace, simulate_trial};
 use shovel::terrain::TerrainModel;
@@ -33,7 +33,7 @@ const TERRAINS: [&str; 7] = [
     "slope_in_gravel",
 ];
 
-fn ablation(name: &str) -> (Routine, Trajectory) {
+fn ablation(name: &str) -> (Routine, Planned) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/ablation.dig");
     let mut ws = Workspace::new();
     let checked = pipeline::check_file(&mut ws, &path).expect("read ablation.dig");
@@ -42,8 +42,8 @@ fn ablation(name: &str) -> (Routine, Trajectory) {
         .into_iter()
         .find(|r| r.name == name)
         .expect("the ablation routine");
-    let (trajectory, _) = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
-    (routine, trajectory)
+    let planned = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
+    (routine, planned)
 }
 
 fn terrain(name: &str) -> Terrain {
@@ -52,7 +52,8 @@ fn terrain(name: &str) -> Terrain {
 
 #[divan::bench(args = ["raic_primitives", "impedance_primitives"])]
 fn control_tick(bencher: divan::Bencher, routine: &str) {
-    let (routine, trajectory) = ablation(routine);
+    let (routine, planned) = ablation(routine);
+    let trajectory = planned.trajectory();
     let control = Control::new(&routine.controller, &routine.cell);
     let index = trajectory.samples.len() / 2;
     let (now, next) = plan_at(&trajectory, index);
@@ -68,20 +69,21 @@ fn control_tick(bencher: divan::Bencher, routine: &str) {
 /// time by 1,000 for one tick.
 #[divan::bench(args = ["pebbles", "gravel"], sample_count = 50)]
 fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
-    let (routine, trajectory) = ablation("raic_pds");
+    let (routine, planned) = ablation("raic_pds");
+    let trajectory = planned.trajectory();
     let control = Control::new(&routine.controller, &routine.cell);
     let model = TerrainModel::new(&terrain(terrain_name), &routine.cell, &routine.tool, 0).expect("terrain");
     let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
     let mut state = State {
         pose: trajectory.samples[0].pose,
         wrench: Vector6::zeros(),
-        joints: trajectory.joints[0],
+        joints: *planned.entry_joints(),
         joint_velocity: [0.0; 6],
         safety: Safety::Normal,
     };
     let mut control_state = ControlState::start(trajectory.samples[0].pose);
     backend
-        .start(&trajectory.samples[0].pose, &trajectory.joints[0])
+        .start(&trajectory.samples[0].pose, planned.entry_joints())
         .expect("start");
     let tick = |backend: &mut SimBackend<TerrainModel>,
                 control_state: &mut ControlState,
@@ -94,7 +96,7 @@ fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
     };
     // The loop as it runs, up to the middle of the drag.
     let middle = (trajectory.phases.t1 + trajectory.phases.t2) / 2.0;
-    let start_index = (middle / shovel::compile::trajectory::DT) as usize;
+    let start_index = (middle / shovel::trajectory::DT) as usize;
     for index in 0..start_index {
         tick(&mut backend, &mut control_state, &mut state, index);
     }
@@ -118,7 +120,8 @@ fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
 /// the plan exactly, so this is the terrain's share of the tick. Divide by the step count.
 #[divan::bench(args = TERRAINS, sample_count = 10)]
 fn terrain_steps_along_the_plan(bencher: divan::Bencher, terrain_name: &str) {
-    let (routine, trajectory) = ablation("raic_primitives");
+    let (routine, planned) = ablation("raic_primitives");
+    let trajectory = planned.trajectory();
     let terrain = terrain(terrain_name);
     bencher
         .counter(divan::counter::ItemsCount::new(trajectory.samples.len() - 1))
@@ -126,7 +129,7 @@ fn terrain_steps_along_the_plan(bencher: divan::Bencher, terrain_name: &str) {
         .bench_local_refs(|model| {
             let mut sum = 0.0;
             for pair in trajectory.samples.windows(2) {
-                sum += model.step(&pair[0].pose, &pair[1].pose, shovel::compile::trajectory::DT)[0];
+                sum += model.step(&pair[0].pose, &pair[1].pose, shovel::trajectory::DT)[0];
             }
             sum
         });
@@ -137,11 +140,11 @@ fn terrain_steps_along_the_plan(bencher: divan::Bencher, terrain_name: &str) {
 /// README's results for how far each gets).
 #[divan::bench(args = TERRAINS, sample_count = 10, sample_size = 1)]
 fn scoop(bencher: divan::Bencher, terrain_name: &str) {
-    let (routine, trajectory) = ablation("raic_pds");
+    let (routine, planned) = ablation("raic_pds");
     let terrain = terrain(terrain_name);
     let interrupt = AtomicBool::new(false);
     bencher.bench_local(|| {
-        simulate_trial(&routine, &trajectory, &terrain, 0, Pace::Fast, None, &interrupt).expect("trial")
+        simulate_trial(&routine, &planned, &terrain, 0, Pace::Fast, None, &interrupt).expect("trial")
     });
 }
 
@@ -150,7 +153,8 @@ fn scoop(bencher: divan::Bencher, terrain_name: &str) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn record_ticks_10000(bencher: divan::Bencher) {
     use shovel::record::{Recorder, RunInfo, Stage, TickRecord};
-    let (_, trajectory) = ablation("raic_primitives");
+    let (_, planned) = ablation("raic_primitives");
+    let trajectory = planned.trajectory();
     let path = std::env::temp_dir().join(format!("shovel-bench-{}.mcap", std::process::id()));
     let info = RunInfo {
         routine: "raic_primitives".into(),
@@ -172,7 +176,7 @@ fn record_ticks_10000(bencher: divan::Bencher) {
                 wrench: Vector6::new(-20.0, 1.0, -8.0, 0.1, 1.2, 0.0),
                 feedforward: [1.0; 6],
                 feedback: [0.8; 6],
-                joints: trajectory.joints[0],
+                joints: *planned.entry_joints(),
                 joint_velocity: [0.01; 6],
                 phase: Stage::Plan(sample.phase),
             });

@@ -5,7 +5,7 @@
 //! - **parse** ([`parse::parse_file`]): text → syntax tree, with error recovery.
 //! - **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
 //!   structure and ranges → [`routine::Routine`] (plain SI data).
-//! - **compile** ([`compile::compile`]): routine → [`compile::trajectory::Trajectory`], one
+//! - **compile** ([`compile::compile`]): routine → [`trajectory::Trajectory`], one
 //!   scoop-tip pose per 2 ms period; user primitives ([`primitive`], Rhai in a sandbox) are
 //!   evaluated here, never in the 500 Hz loop.
 //! - **preflight** ([`robot::preflight::preflight`]): IK on one continuous branch, joint and
@@ -48,4 +48,5 @@ pub mod script_test;
 pub mod source;
 pub mod sweep;
 pub mod terrain;
+pub mod trajectory;
 pub mod units;

@@ -3,13 +3,14 @@
 //! they all become [`Diagnostic`]s pointing at the routine.
 
 use crate::check::{self, scope::Workspace};
-use crate::compile::{self, trajectory::Trajectory};
+use crate::compile;
 use crate::control::{Control, commanded_at_zero_load};
 use crate::diag::Diagnostic;
-use crate::robot::preflight::{self, Passed};
+use crate::robot::preflight::{self, Planned};
 use crate::robot::ur5e::Joints;
 use crate::routine::Routine;
 use crate::script_test::TestSpec;
+use crate::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 
 /// One script file and the routines in it that checked cleanly.
@@ -94,9 +95,9 @@ pub fn compile_routine(routine: &Routine) -> Result<Trajectory, Diagnostic> {
 /// through the routine's controller with f = 0, settle included — not the plan.
 pub fn preflight_routine(
     routine: &Routine,
-    trajectory: &Trajectory,
+    trajectory: Trajectory,
     start: &Joints,
-) -> Result<Passed, Diagnostic> {
+) -> Result<Planned, Diagnostic> {
     let refuse = |reason: String, hint: String| {
         Diagnostic::error(
             routine.span,
@@ -106,13 +107,13 @@ pub fn preflight_routine(
         .with_hint(hint)
     };
     let control = Control::new(&routine.controller, &routine.cell);
-    let commanded = commanded_at_zero_load(&control, trajectory).map_err(|trip| {
+    let commanded = commanded_at_zero_load(&control, &trajectory).map_err(|trip| {
         refuse(
             format!("at zero load the controller's guard trips: {trip}"),
             "lower the phase speeds or the oscillation amplitude and frequency".into(),
         )
     })?;
-    preflight::preflight(&commanded, &routine.tool, &routine.cell, start)
+    Planned::prove(trajectory, &commanded, &routine.cell, start)
         .map_err(|failure| refuse(failure.to_string(), preflight_hint(&failure.problem)))
 }
 
@@ -130,11 +131,8 @@ fn preflight_hint(problem: &preflight::Problem) -> String {
     }
 }
 
-/// Compile and preflight: what `check` runs on every routine. The trajectory comes back
-/// carrying the joint path preflight proved.
-pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<(Trajectory, Passed), Diagnostic> {
-    let mut trajectory = compile_routine(routine)?;
-    let passed = preflight_routine(routine, &trajectory, start)?;
-    trajectory.joints.clone_from(&passed.joints);
-    Ok((trajectory, passed))
+/// Compile and preflight: what `check` runs on every routine, and the only way to a value the
+/// simulator and the robot run.
+pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<Planned, Diagnostic> {
+    preflight_routine(routine, compile_routine(routine)?, start)
 }

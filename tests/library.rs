@@ -43,11 +43,10 @@ fn every_library_routine_runs_in_the_simulator_without_an_arm_or_guard_failure()
     for file in &files {
         let (_, routines, _) = support::check(file);
         for routine in &routines {
-            let (trajectory, _) =
-                shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
-                    .expect("the library passes preflight");
+            let planned = shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
+                .expect("the library passes preflight");
             for terrain in &terrains {
-                let trial = simulate_trial(routine, &trajectory, terrain, 0, Pace::Fast, None, &interrupt)
+                let trial = simulate_trial(routine, &planned, terrain, 0, Pace::Fast, None, &interrupt)
                     .expect("the terrain builds");
                 assert!(
                     !matches!(trial.outcome.ending, Ending::Failed { .. } | Ending::Guard { .. }),

@@ -5,8 +5,8 @@
 
 mod support;
 
-use shovel::compile::trajectory::{DT, Phase};
 use shovel::geometry::rotation_ypr;
+use shovel::trajectory::{DT, Phase};
 use std::f64::consts::PI;
 
 fn routine_from(text: &str, name: &str) -> shovel::routine::Routine {

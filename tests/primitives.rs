@@ -8,10 +8,11 @@ mod support;
 
 use shovel::check::{self, scope::Workspace, tree::set_path};
 use shovel::cli::render::render_text;
-use shovel::compile::{self, trajectory::Trajectory};
+use shovel::compile;
 use shovel::diag::{Diagnostic, Severity};
 use shovel::pipeline;
 use shovel::routine::Routine;
+use shovel::trajectory::Trajectory;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

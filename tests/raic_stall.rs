@@ -10,20 +10,20 @@ use nalgebra::Vector6;
 use shovel::backend::arm::ArmError;
 use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
-use shovel::compile::trajectory::{Phase, Trajectory};
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
-use shovel::robot::preflight::HOME;
+use shovel::robot::preflight::{HOME, Planned};
 use shovel::routine::Routine;
 use shovel::run::progress::Progress;
 use shovel::terrain::TerrainModel;
+use shovel::trajectory::Phase;
 
 mod support;
 
-fn ablation(name: &str) -> (Routine, Trajectory) {
+fn ablation(name: &str) -> (Routine, Planned) {
     let routine = support::routine(&support::repo().join("scripts/paper/ablation.dig"), name);
-    let (trajectory, _) = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
-    (routine, trajectory)
+    let planned = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
+    (routine, planned)
 }
 
 /// What the run looked like when it stopped.
@@ -43,17 +43,18 @@ struct Stop {
 
 /// Runs `routine` on gravel with `seed` to its protective stop (the same loop as `shovel sim`).
 fn run_to_stop(routine: &str, seed: u64) -> Stop {
-    let (routine, trajectory) = ablation(routine);
+    let (routine, planned) = ablation(routine);
+    let trajectory = planned.trajectory();
     let terrain = shovel::check::terrain::stdlib_terrain("gravel").expect("stdlib gravel");
     let control = Control::new(&routine.controller, &routine.cell);
     let model = TerrainModel::new(&terrain, &routine.cell, &routine.tool, seed).expect("terrain");
     let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
     let first = trajectory.samples[0].pose;
-    backend.start(&first, &trajectory.joints[0]).expect("start");
+    backend.start(&first, planned.entry_joints()).expect("start");
     let mut state = State {
         pose: first,
         wrench: Vector6::zeros(),
-        joints: trajectory.joints[0],
+        joints: *planned.entry_joints(),
         joint_velocity: [0.0; 6],
         safety: Safety::Normal,
     };

@@ -38,8 +38,9 @@ fn paper_sized_routines_pass_preflight_over_the_promised_grid() {
     let mut min_wrist = f64::INFINITY;
     let mut peak_plain = 0.0f64;
     for routine in &routines {
-        let (_, passed) = shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
+        let planned = shovel::pipeline::compile_and_preflight(routine, &shovel::robot::preflight::HOME)
             .expect("passed above");
+        let passed = planned.report();
         min_wrist = min_wrist.min(passed.min_wrist_clearance);
         if routine.swivel.is_none() {
             peak_plain = peak_plain.max(passed.peak_joint_speed.0);

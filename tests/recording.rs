@@ -4,12 +4,12 @@
 
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 use serde_json::Value;
-use shovel::compile::trajectory::Phase;
 use shovel::geometry::{self, Pose};
 use shovel::record::{
     Channel, GridSnapshot, LIBRARY, Level, RecordError, Recorder, RecordingSummary, RunInfo, Stage,
     TickRecord,
 };
+use shovel::trajectory::Phase;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

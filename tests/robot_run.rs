@@ -69,11 +69,11 @@ fn metrics(out: &Output) -> serde_json::Value {
 /// The same routine in the in-process simulator, from the emulated arm's start joints, seed 0.
 fn simulated(routine: &str, terrain: &str) -> TrialMetrics {
     let routine = support::routine(&support::repo().join(ABLATION), routine);
-    let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
+    let planned = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
     let terrain = shovel::check::terrain::stdlib_terrain(terrain).expect("a stdlib terrain");
     simulate_trial(
         &routine,
-        &trajectory,
+        &planned,
         &terrain,
         0,
         Pace::Fast,

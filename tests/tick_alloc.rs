@@ -31,9 +31,9 @@ fn ablation(name: &str) -> shovel::routine::Routine {
 fn the_control_tick_allocates_nothing() {
     for name in ["raic_primitives", "impedance_primitives"] {
         let routine = ablation(name);
-        let (trajectory, _) =
-            shovel::pipeline::compile_and_preflight(&routine, &shovel::robot::preflight::HOME)
-                .expect("preflight passes");
+        let planned = shovel::pipeline::compile_and_preflight(&routine, &shovel::robot::preflight::HOME)
+            .expect("preflight passes");
+        let trajectory = planned.trajectory();
         let control = Control::new(&routine.controller, &routine.cell);
         let mut state = ControlState::start(trajectory.samples[0].pose);
         // A load that moves through every gain regime: 0 → 80 N and back.
@@ -52,7 +52,7 @@ fn the_control_tick_allocates_nothing() {
 #[test]
 fn the_whole_simulated_loop_allocates_nothing_once_started() {
     let routine = ablation("raic_primitives");
-    let (trajectory, _) = shovel::pipeline::compile_and_preflight(&routine, &shovel::robot::preflight::HOME)
+    let planned = shovel::pipeline::compile_and_preflight(&routine, &shovel::robot::preflight::HOME)
         .expect("preflight passes");
     for terrain_name in ["gravel", "mulch", "rock_in_soil"] {
         let terrain = stdlib_terrain(terrain_name);
@@ -62,14 +62,7 @@ fn the_whole_simulated_loop_allocates_nothing_once_started() {
         let interrupt = AtomicBool::new(false);
         let mut ticks = 0;
         let count = allocations_during(|| {
-            let outcome = run(
-                &mut backend,
-                &trajectory,
-                &control,
-                &trajectory.joints[0],
-                None,
-                &interrupt,
-            );
+            let outcome = run(&mut backend, &planned, &control, None, &interrupt);
             ticks = outcome.ticks;
         });
         assert!(ticks > 1000, "{terrain_name}: the run lasted only {ticks} ticks");

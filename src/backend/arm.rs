@@ -4,10 +4,10 @@
 //! the joint, never a silent clamp; the simulator turns a joint's limit into the protective stop
 //! a UR5e's safety system makes of it ([`super::sim`]).
 
-use crate::compile::trajectory::DT;
 use crate::geometry::Pose;
 use crate::robot::ur5e::{self, Joints};
 use crate::routine::{Cell, Tool};
+use crate::trajectory::DT;
 use thiserror::Error;
 
 /// Largest joint step per period that is still the same branch (as in preflight).

@@ -12,11 +12,11 @@
 use super::arm::{Arm, ArmError};
 use super::pstop::ProtectiveStop;
 use super::{Backend, Safety, State};
-use crate::compile::trajectory::DT;
 use crate::geometry::Pose;
 use crate::robot::ur5e::Joints;
 use crate::routine::{Cell, Tool};
 use crate::terrain::TerrainModel;
+use crate::trajectory::DT;
 use nalgebra::Vector6;
 use std::time::{Duration, Instant};
 
@@ -190,7 +190,7 @@ mod tests {
     use crate::compile::compile;
     use crate::compile::test_routines::stdlib_paper_routine as paper_routine;
     use crate::geometry::pose;
-    use crate::robot::preflight::HOME;
+    use crate::robot::preflight::{HOME, Planned};
     use nalgebra::Vector3;
 
     /// A medium that pushes back with a fixed force once the edge is below z = −0.13 m.
@@ -210,19 +210,17 @@ mod tests {
     fn started_with<M: Medium>(
         medium: M,
         limits: crate::routine::ProtectiveLimits,
-    ) -> (SimBackend<M>, crate::compile::trajectory::Trajectory) {
+    ) -> (SimBackend<M>, Planned) {
         let mut routine = paper_routine();
         routine.cell.limits = limits;
-        let mut trajectory = compile(&routine).expect("compiles");
-        let passed =
-            crate::robot::preflight::preflight(&trajectory.samples, &routine.tool, &routine.cell, &HOME)
-                .expect("preflight");
-        trajectory.joints = passed.joints;
+        let trajectory = compile(&routine).expect("compiles");
+        let samples = trajectory.samples.clone();
+        let planned = Planned::prove(trajectory, &samples, &routine.cell, &HOME).expect("preflight");
         let mut backend = SimBackend::new(&routine.tool, &routine.cell, medium);
         backend
-            .start(&trajectory.samples[0].pose, &trajectory.joints[0])
+            .start(&samples[0].pose, planned.entry_joints())
             .expect("start");
-        (backend, trajectory)
+        (backend, planned)
     }
 
     /// The force limit alone: torque about the TCP, no filter.
@@ -234,14 +232,14 @@ mod tests {
         }
     }
 
-    fn started<M: Medium>(medium: M) -> (SimBackend<M>, crate::compile::trajectory::Trajectory) {
+    fn started<M: Medium>(medium: M) -> (SimBackend<M>, Planned) {
         started_with(medium, force_rule())
     }
 
     /// Runs the plan until a P-stop; the stop's cause, if any.
     fn first_stop<M: Medium>(
         backend: &mut SimBackend<M>,
-        trajectory: &crate::compile::trajectory::Trajectory,
+        trajectory: &crate::trajectory::Trajectory,
     ) -> Option<StopCause> {
         for sample in &trajectory.samples[1..] {
             backend.command(&sample.pose).expect("follows");
@@ -274,10 +272,12 @@ mod tests {
     fn under_the_stdlib_cell_a_drag_load_stops_on_its_flange_torque() {
         let limits = paper_routine().cell.limits;
         assert_eq!(limits.about, crate::routine::TorquePoint::Flange);
-        let (mut backend, trajectory) = started_with(Drag(58.0), limits);
+        let (mut backend, planned) = started_with(Drag(58.0), limits);
+        let trajectory = planned.trajectory();
         let cause = first_stop(&mut backend, &trajectory).expect("a stop");
         assert!(cause.force < 58.0 && cause.torque > 10.0, "{cause:?}");
-        let (mut backend, trajectory) = started_with(Drag(58.0), force_rule());
+        let (mut backend, planned) = started_with(Drag(58.0), force_rule());
+        let trajectory = planned.trajectory();
         assert_eq!(
             first_stop(&mut backend, &trajectory),
             None,
@@ -287,8 +287,9 @@ mod tests {
 
     #[test]
     fn the_arm_follows_the_plan_on_the_branch_preflight_proved() {
-        let (mut backend, trajectory) = started(Air);
-        for (sample, joints) in trajectory.samples.iter().zip(&trajectory.joints).skip(1) {
+        let (mut backend, planned) = started(Air);
+        let trajectory = planned.trajectory();
+        for (sample, joints) in trajectory.samples.iter().zip(planned.joints()).skip(1) {
             backend.command(&sample.pose).expect("the arm follows");
             assert!(crate::robot::ur5e::joint_distance(&backend.arm.joints, joints) < 1e-9);
         }
@@ -297,7 +298,8 @@ mod tests {
     /// Commands `pose` from the plan's start at rest: the command is a protective stop (not an
     /// error), the arm stays where it was, and the stop names the joint limit it hit.
     fn joint_stop_at_the_start(pose_of: impl Fn(&Pose) -> Pose) -> ArmError {
-        let (mut backend, trajectory) = started(Air);
+        let (mut backend, planned) = started(Air);
+        let trajectory = planned.trajectory();
         let joints = backend.arm.joints;
         backend
             .command(&pose_of(&trajectory.samples[0].pose))
@@ -343,7 +345,8 @@ mod tests {
     #[test]
     fn a_joint_stop_reports_the_torque_about_the_cells_point() {
         let limits = paper_routine().cell.limits;
-        let (mut backend, trajectory) = started_with(Drag(40.0), limits);
+        let (mut backend, planned) = started_with(Drag(40.0), limits);
+        let trajectory = planned.trajectory();
         let in_drag = trajectory
             .samples
             .iter()
@@ -373,11 +376,12 @@ mod tests {
     /// beyond where the joints start, following the plan drives one joint past it.
     #[test]
     fn a_joint_driven_past_its_position_limit_is_a_protective_stop() {
-        let (_, trajectory) = started(Air);
-        let start = trajectory.joints[0];
+        let (_, planned) = started(Air);
+        let trajectory = planned.trajectory();
+        let start = *planned.entry_joints();
         let limit = start.iter().fold(0.0f64, |m, q| m.max(q.abs())) + 1e-3;
-        let beyond = trajectory
-            .joints
+        let beyond = planned
+            .joints()
             .iter()
             .position(|q| q.iter().any(|a| a.abs() > limit))
             .expect("the plan takes a joint past the start's largest angle");
@@ -401,7 +405,7 @@ mod tests {
             Some(ArmError::JointLimit { joint, value, .. }) => {
                 assert!(value.abs() > limit, "joint {joint} at {value}");
                 assert!(
-                    (trajectory.joints[beyond][joint - 1].abs() - value.abs()).abs() < 1e-9,
+                    (planned.joints()[beyond][joint - 1].abs() - value.abs()).abs() < 1e-9,
                     "the joint the plan takes past the limit"
                 );
             }
@@ -411,7 +415,8 @@ mod tests {
 
     #[test]
     fn a_force_beyond_the_cell_limit_is_a_protective_stop_that_halts_the_arm() {
-        let (mut backend, trajectory) = started(Floor(61.0));
+        let (mut backend, planned) = started(Floor(61.0));
+        let trajectory = planned.trajectory();
         let mut state = State {
             pose: Pose::identity(),
             wrench: Vector6::zeros(),
@@ -442,7 +447,8 @@ mod tests {
 
     #[test]
     fn a_force_at_the_limit_is_not_a_stop() {
-        let (mut backend, trajectory) = started(Floor(60.0));
+        let (mut backend, planned) = started(Floor(60.0));
+        let trajectory = planned.trajectory();
         for sample in &trajectory.samples[1..] {
             backend.command(&sample.pose).expect("follows");
         }

@@ -15,9 +15,9 @@
 use super::error::CalibrateError;
 use super::objective::{Settings, Simulated, Terms};
 use super::spec::{Cell, Measured};
-use crate::compile::trajectory::Trajectory;
 use crate::pipeline;
 use crate::robot::preflight::HOME;
+use crate::robot::preflight::Planned;
 use crate::routine::Routine;
 use crate::run::Ending;
 use crate::run::simulate::{Pace, simulate_trial};
@@ -33,7 +33,7 @@ pub const INFEASIBLE: f64 = 1.0e6;
 #[derive(Debug)]
 pub struct Prepared {
     pub routine: Routine,
-    pub trajectory: Trajectory,
+    pub planned: Planned,
 }
 
 /// Compiles and preflights each distinct routine of the cells once; returns them and, per cell,
@@ -56,9 +56,9 @@ pub fn prepare(cells: &[Cell]) -> Result<(Vec<Prepared>, Vec<usize>), CalibrateE
         .into_par_iter()
         .map(|routine| {
             pipeline::compile_and_preflight(routine, &HOME)
-                .map(|(trajectory, _)| Prepared {
+                .map(|planned| Prepared {
                     routine: routine.clone(),
-                    trajectory,
+                    planned,
                 })
                 .map_err(|diag| CalibrateError::Refused(Box::new(diag)))
         })
@@ -132,7 +132,7 @@ pub fn run(batch: &Batch<'_>) -> Vec<Option<Vec<CellOutcome>>> {
             let seed = batch.seed.wrapping_add(k as u64);
             let trial = simulate_trial(
                 &prepared.routine,
-                &prepared.trajectory,
+                &prepared.planned,
                 terrain,
                 seed,
                 Pace::Fast,

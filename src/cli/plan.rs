@@ -4,10 +4,10 @@
 use super::args::PlanFormat;
 use super::render::render_text;
 use super::{Output, exit, load};
-use crate::compile::trajectory::Trajectory;
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
+use crate::trajectory::Trajectory;
 use std::io::Write;
 use std::path::Path;
 
@@ -30,7 +30,7 @@ pub fn run(
             return exit::USER;
         }
     };
-    if let Err(diag) = pipeline::preflight_routine(selected, &trajectory, &HOME) {
+    if let Err(diag) = pipeline::preflight_routine(selected, trajectory.clone(), &HOME) {
         let warning = Diagnostic {
             severity: Severity::Warning,
             ..diag

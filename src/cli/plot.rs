@@ -46,7 +46,7 @@ fn routine_svg(file: &Path, routine: Option<&str>, output: Output) -> Result<Res
         eprint!("{}", render_text(&ws.sources, &[diag], output.color));
         exit::USER
     })?;
-    if let Err(diag) = pipeline::preflight_routine(selected, &trajectory, &HOME) {
+    if let Err(diag) = pipeline::preflight_routine(selected, trajectory.clone(), &HOME) {
         let warning = Diagnostic {
             severity: Severity::Warning,
             ..diag

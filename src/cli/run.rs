@@ -110,7 +110,7 @@ fn report(trial: &RobotTrial, request: &Request<'_>) -> i32 {
         println!("  {:<20} {}", "robot", trial.robot);
         println!("  {:<20} {}", "latency", trial.latency);
     }
-    let time = |tick: &u64| *tick as f64 * crate::compile::trajectory::DT;
+    let time = |tick: &u64| *tick as f64 * crate::trajectory::DT;
     match &trial.outcome.ending {
         Ending::Completed => exit::OK,
         Ending::SettleTimeout => {

@@ -43,8 +43,8 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         }
     }
     let routine = &loaded.routine;
-    let trajectory = match pipeline::compile_and_preflight(routine, &HOME) {
-        Ok((trajectory, _)) => trajectory,
+    let planned = match pipeline::compile_and_preflight(routine, &HOME) {
+        Ok(planned) => planned,
         Err(diag) => {
             eprint!("{}", render_text(&loaded.ws.sources, &[diag], output.color));
             return exit::USER;
@@ -86,7 +86,7 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         } else {
             Pace::Fast
         };
-        let trial = match simulate_trial(routine, &trajectory, &terrain, seed, pace, record, &interrupt) {
+        let trial = match simulate_trial(routine, &planned, &terrain, seed, pace, record, &interrupt) {
             Ok(trial) => trial,
             Err(err) => {
                 eprintln!("error: {err}");
@@ -102,7 +102,8 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         }
         match &trial.outcome.ending {
             Ending::SettleTimeout => {
-                let target = trajectory
+                let target = planned
+                    .trajectory()
                     .samples
                     .last()
                     .map_or(trial.outcome.final_pose, |s| s.pose);

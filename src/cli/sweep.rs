@@ -104,7 +104,7 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
 
     let prepared = runner::prepare(settings);
     for p in &prepared {
-        if let Err(diag) = &p.trajectory {
+        if let Err(diag) = &p.planned {
             eprintln!(
                 "setting `{}` is refused by preflight; its rows are recorded as `refused`:",
                 p.setting.label

@@ -50,7 +50,6 @@ pub mod oscillation;
 pub mod pds;
 pub mod profile;
 mod scoop;
-pub mod trajectory;
 mod validate;
 
 #[cfg(test)]
@@ -68,10 +67,10 @@ pub use profile::MAX_DURATION;
 
 use crate::geometry::{Pose, rotation_ypr};
 use crate::routine::Routine;
+use crate::trajectory::{DT, Phase, PhaseTimes, Sample, Trajectory};
 use cutting::CuttingMotion;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use scoop::{Lift, ScoopRotation, check_rotation_height};
-use trajectory::{DT, Phase, PhaseTimes, Sample, Trajectory};
 
 /// Most samples a trajectory may have: [`MAX_DURATION`] at [`DT`].
 pub const MAX_SAMPLES: usize = (MAX_DURATION / DT) as usize + 1;
@@ -190,7 +189,6 @@ pub fn compile_with(routine: &Routine, extra: &[&dyn Modifier]) -> Result<Trajec
         },
         arc_length: out.arc_length,
         tool: routine.tool.clone(),
-        joints: Vec::new(),
     })
 }
 

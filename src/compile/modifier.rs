@@ -10,7 +10,7 @@
 //! offset(t2) · (1 − σ) for the rotation's time scaling σ — so a modifier need not know about
 //! the scoop at all. After the rotation every offset is zero.
 
-use super::trajectory::Phase;
+use crate::trajectory::Phase;
 use nalgebra::Vector3;
 use std::ops::{Add, AddAssign, Mul};
 

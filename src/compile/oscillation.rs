@@ -43,7 +43,7 @@ impl Modifier for Twist {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compile::trajectory::Phase;
+    use crate::trajectory::Phase;
     use std::f64::consts::PI;
 
     const CONTEXT: ModifierContext = ModifierContext {

@@ -7,7 +7,7 @@
 //! (by c²), so samples fall exactly DT apart and the last one is exactly the end of the motion.
 
 use super::error::CompileError;
-use super::trajectory::DT;
+use crate::trajectory::DT;
 
 /// The longest motion the compiler accepts (s): ten minutes, 300 000 samples.
 pub const MAX_DURATION: f64 = 600.0;

@@ -7,9 +7,9 @@ pub mod guard;
 pub mod impedance;
 pub mod raic;
 
-use crate::compile::trajectory::{DT, Sample, Trajectory};
 use crate::geometry::{Pose, diff};
 use crate::routine::{Cell, Controller, ControllerKind};
+use crate::trajectory::{DT, Sample, Trajectory};
 use guard::{Guard, Trip};
 use impedance::{Impedance, ToolState, impedance_step};
 use nalgebra::Vector6;

@@ -15,8 +15,8 @@ pub mod traces;
 
 pub use error::PlotError;
 
-use crate::compile::trajectory::Trajectory;
 use crate::routine::Routine;
+use crate::trajectory::Trajectory;
 use std::io::Read;
 use std::path::Path;
 

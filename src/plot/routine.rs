@@ -6,9 +6,9 @@
 
 use super::figure::{Axis, Figure, Outline, Panel, Region, Series, padded_range};
 use super::style;
-use crate::compile::trajectory::{DT, Trajectory};
 use crate::geometry::Pose;
 use crate::routine::{Cell, Routine, Tool};
+use crate::trajectory::{DT, Trajectory};
 use nalgebra::{Point3, Vector3};
 use std::ops::Range;
 

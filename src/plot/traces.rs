@@ -6,7 +6,7 @@
 use super::figure::{Axis, Band, Corner, Direction, Figure, Panel, Rule, Series, decimate, padded_range};
 use super::recording::{Event, Recording};
 use super::style;
-use crate::compile::trajectory::DT;
+use crate::trajectory::DT;
 
 pub const POSITION: [&str; 3] = ["position x", "position y", "position z"];
 pub const FORCE: &str = "force";

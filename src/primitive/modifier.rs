@@ -10,7 +10,7 @@ use super::error::PrimitiveError;
 use super::sandbox::engine;
 use super::script::OFFSET_FN;
 use crate::compile::modifier::{Modifier, ModifierContext, Offset};
-use crate::compile::trajectory::{DT, Phase};
+use crate::trajectory::{DT, Phase};
 use rhai::{CallFnOptions, Dynamic, Map, Scope};
 
 /// The keys an offset map may have: attitude offsets (rad) and a translation of the edge in the

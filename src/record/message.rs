@@ -290,8 +290,8 @@ pub fn encode_heights(heights: &[f32], bytes: &mut Vec<u8>, out: &mut String) {
 mod tests {
     use super::super::schema::{json_schema, validate};
     use super::*;
-    use crate::compile::trajectory::Phase;
     use crate::geometry;
+    use crate::trajectory::Phase;
     use nalgebra::Vector3 as V3;
     use serde_json::{Value, json};
 
@@ -330,7 +330,7 @@ mod tests {
             }
         );
         assert_eq!(tick_ns(u64::MAX), u64::MAX);
-        assert_eq!(DT_NS as f64 * 1e-9, crate::compile::trajectory::DT);
+        assert_eq!(DT_NS as f64 * 1e-9, crate::trajectory::DT);
     }
 
     #[test]

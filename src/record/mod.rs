@@ -39,8 +39,8 @@ pub use channel::Channel;
 pub use error::RecordError;
 pub use writer::{CHUNK_SIZE, LIBRARY};
 
-use crate::compile::trajectory::Phase;
 use crate::geometry::Pose;
+use crate::trajectory::Phase;
 use nalgebra::Vector6;
 use rtrb::{Producer, PushError, RingBuffer};
 use std::collections::BTreeMap;

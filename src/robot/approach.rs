@@ -8,10 +8,10 @@
 //! acceleration at both ends), stretched so that its peak speed, 1.875 · distance / duration,
 //! is the configured one.
 
-use crate::compile::trajectory::DT;
 use crate::geometry::Pose;
 use crate::robot::ur5e::{self, Branch, Joints, forward};
 use crate::routine::{Cell, Tool};
+use crate::trajectory::DT;
 use nalgebra::{Translation3, Vector3};
 use thiserror::Error;
 

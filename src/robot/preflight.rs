@@ -2,12 +2,14 @@
 //! commanded and proves, sample by sample, that the arm can follow them: an IK solution on one
 //! continuous branch, joints within their limits and speeds, the cutting edge inside the cell's
 //! box while it cuts, tool speeds within the cell's limits. The first failing sample is
-//! reported with its time, phase, the quantity, its value and the limit.
+//! reported with its time, phase, the quantity, its value and the limit. What passes comes out
+//! as a [`Planned`]: the trajectory with the joint path proved for it, the only value the
+//! simulator and the robot accept.
 
 use super::ur5e::{self, Joints};
-use crate::compile::trajectory::{DT, Phase, Sample};
 use crate::geometry::Pose;
 use crate::routine::{Cell, Tool};
+use crate::trajectory::{DT, Phase, Sample, Trajectory};
 use nalgebra::Vector3;
 use std::fmt;
 
@@ -40,6 +42,57 @@ pub struct Passed {
     pub peak_joint_speed: (f64, usize),
     /// Smallest |sin q5| (distance from the wrist singularity).
     pub min_wrist_clearance: f64,
+}
+
+/// A trajectory that passed preflight, with the joint path preflight proved for the motion
+/// commanded at zero load (the plan's samples, then the settle). The fields are private: the only
+/// way to one is [`Planned::prove`], so a run cannot start from an unproved trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    trajectory: Trajectory,
+    passed: Passed,
+    /// The joints the motion starts on: the first of the proved path (the IK branch the approach
+    /// move must bring the arm onto), or the start joints when there is no motion at all.
+    entry: Joints,
+}
+
+impl Planned {
+    /// Preflights `trajectory` as it will be commanded (`commanded`: its samples passed through
+    /// the routine's controller at zero load, settle included) for its tool in `cell`, starting the
+    /// IK branch search from `start`.
+    pub fn prove(
+        trajectory: Trajectory,
+        commanded: &[Sample],
+        cell: &Cell,
+        start: &Joints,
+    ) -> Result<Planned, Failure> {
+        let passed = preflight(commanded, &trajectory.tool, cell, start)?;
+        let entry = passed.joints.first().copied().unwrap_or(*start);
+        Ok(Planned {
+            trajectory,
+            passed,
+            entry,
+        })
+    }
+
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
+    }
+
+    /// The proved joint path, one entry per commanded sample.
+    pub fn joints(&self) -> &[Joints] {
+        &self.passed.joints
+    }
+
+    /// The joints the motion starts on.
+    pub fn entry_joints(&self) -> &Joints {
+        &self.entry
+    }
+
+    /// The path's margins: peak joint speed, wrist clearance.
+    pub fn report(&self) -> &Passed {
+        &self.passed
+    }
 }
 
 /// Why preflight refused, at the first failing sample.

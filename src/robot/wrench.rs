@@ -7,8 +7,8 @@
 //! low-pass ([`WrenchFilter`]). Everything here is plain arithmetic on stack values: it runs in
 //! the 500 Hz tick, which must not allocate.
 
-use crate::compile::trajectory::DT;
 use crate::geometry::Pose;
+use crate::trajectory::DT;
 use nalgebra::{Vector3, Vector6};
 use serde::Deserialize;
 use std::f64::consts::PI;

@@ -10,12 +10,12 @@ pub mod robot;
 pub mod simulate;
 
 use crate::backend::{Backend, Safety, State};
-use crate::compile::trajectory::{DT, Trajectory};
 use crate::control::guard::Trip;
 use crate::control::{Control, ControlState, SETTLE_TIMEOUT, arrived, plan_at};
 use crate::geometry::Pose;
 use crate::record::{Level, Recorder, Stage, TickRecord};
-use crate::robot::ur5e::Joints;
+use crate::robot::preflight::Planned;
+use crate::trajectory::DT;
 use nalgebra::Vector6;
 use progress::Progress;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -91,16 +91,17 @@ impl Outcome {
     }
 }
 
-/// Runs `trajectory` on `backend` from the joints preflight proved (`start_joints`), recording
+/// Runs `planned` on `backend` from the joints preflight proved for it, recording
 /// every tick when a recorder is given and stopping early when `interrupt` is set.
 pub fn run<B: Backend>(
     backend: &mut B,
-    trajectory: &Trajectory,
+    planned: &Planned,
     control: &Control,
-    start_joints: &Joints,
     mut recorder: Option<&mut Recorder>,
     interrupt: &AtomicBool,
 ) -> Outcome {
+    let trajectory = planned.trajectory();
+    let start_joints = planned.entry_joints();
     let Some(first) = trajectory.samples.first() else {
         return Outcome {
             ending: Ending::Completed,
@@ -280,20 +281,18 @@ mod tests {
         routine: &crate::routine::Routine,
         medium: M,
         interrupt: bool,
-    ) -> (Trajectory, Outcome) {
-        let (trajectory, _) = compile_and_preflight(routine, &HOME).expect("preflight");
+    ) -> (crate::trajectory::Trajectory, Outcome) {
+        let planned = compile_and_preflight(routine, &HOME).expect("preflight");
         let control = Control::new(&routine.controller, &routine.cell);
         let mut backend = SimBackend::new(&routine.tool, &routine.cell, medium);
-        let start = trajectory.joints[0];
         let outcome = run(
             &mut backend,
-            &trajectory,
+            &planned,
             &control,
-            &start,
             None,
             &AtomicBool::new(interrupt),
         );
-        (trajectory, outcome)
+        (planned.trajectory().clone(), outcome)
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! so a tool that stalls, oscillates or lags is credited with where it really is, not with the
 //! wall time that passed.
 
-use crate::compile::trajectory::Trajectory;
+use crate::trajectory::Trajectory;
 use nalgebra::Vector3;
 
 /// How many samples ahead one update looks past a sample that is not nearer: enough to cross

@@ -14,7 +14,6 @@ use crate::backend::ur5e::link::{
 };
 use crate::backend::ur5e::script::{UploadError, upload};
 use crate::backend::ur5e::{Ur5eBackend, Ur5eError};
-use crate::compile::trajectory::DT;
 use crate::control::Control;
 use crate::diag::Diagnostic;
 use crate::pipeline;
@@ -24,6 +23,7 @@ use crate::robot::config::RobotConfig;
 use crate::robot::program::program;
 use crate::robot::wrench::WrenchFilter;
 use crate::routine::Routine;
+use crate::trajectory::DT;
 use nalgebra::Vector6;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::Path;
@@ -142,9 +142,10 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     }
 
     // Preflight: the routine from the robot's own joints, then the approach to its entry.
-    let (trajectory, _) =
+    let planned =
         pipeline::compile_and_preflight(routine, &first.q).map_err(|d| RobotError::Preflight(Box::new(d)))?;
-    let (Some(entry), Some(entry_joints)) = (trajectory.samples.first(), trajectory.joints.first()) else {
+    let entry_joints = planned.entry_joints();
+    let Some(entry) = planned.trajectory().samples.first() else {
         return Err(RobotError::Approach {
             routine: routine.name.clone(),
             source: ApproachError::Settings("the routine has no samples".into()),
@@ -208,9 +209,8 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     let control = Control::new(&routine.controller, &routine.cell);
     let outcome = run(
         &mut backend,
-        &trajectory,
+        &planned,
         &control,
-        entry_joints,
         recorder.as_mut(),
         request.interrupt,
     );

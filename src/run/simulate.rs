@@ -5,9 +5,9 @@
 use super::metrics::TrialMetrics;
 use super::{Outcome, run};
 use crate::backend::sim::SimBackend;
-use crate::compile::trajectory::Trajectory;
 use crate::control::Control;
 use crate::record::{GridSnapshot, Level, Recorder};
+use crate::robot::preflight::Planned;
 use crate::routine::Routine;
 use crate::terrain::TerrainModel;
 use crate::terrain::spec::Terrain;
@@ -16,8 +16,6 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum SimError {
-    #[error("the trajectory of routine `{0}` has not passed preflight")]
-    NotPreflighted(String),
     #[error("terrain `{terrain}`: {source}")]
     Terrain {
         terrain: String,
@@ -39,19 +37,16 @@ pub struct Trial {
     pub outcome: Outcome,
 }
 
-/// Runs `trajectory` (compiled from `routine`, preflight passed) once on `terrain` with `seed`.
+/// Runs `planned` (compiled from `routine`) once on `terrain` with `seed`.
 pub fn simulate_trial(
     routine: &Routine,
-    trajectory: &Trajectory,
+    planned: &Planned,
     terrain: &Terrain,
     seed: u64,
     pace: Pace,
     mut recorder: Option<&mut Recorder>,
     interrupt: &AtomicBool,
 ) -> Result<Trial, SimError> {
-    let Some(start_joints) = trajectory.joints.first() else {
-        return Err(SimError::NotPreflighted(routine.name.clone()));
-    };
     let model = TerrainModel::new(terrain, &routine.cell, &routine.tool, seed).map_err(|source| {
         SimError::Terrain {
             terrain: terrain.name.clone(),
@@ -68,9 +63,8 @@ pub fn simulate_trial(
     let control = Control::new(&routine.controller, &routine.cell);
     let outcome = run(
         &mut backend,
-        trajectory,
+        planned,
         &control,
-        start_joints,
         recorder.as_deref_mut(),
         interrupt,
     );

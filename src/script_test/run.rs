@@ -58,8 +58,8 @@ pub fn run_test(spec: &TestSpec, interrupt: &AtomicBool) -> TestRun {
         problem,
         elapsed: started.elapsed(),
     };
-    let trajectory = match pipeline::compile_and_preflight(&spec.routine, &HOME) {
-        Ok((trajectory, _)) => trajectory,
+    let planned = match pipeline::compile_and_preflight(&spec.routine, &HOME) {
+        Ok(planned) => planned,
         Err(diag) => return finish(Vec::new(), Vec::new(), Some(Problem::Refused(Box::new(diag)))),
     };
     let outcomes: Vec<Result<TrialMetrics, Problem>> = (0..u64::from(spec.trials))
@@ -71,7 +71,7 @@ pub fn run_test(spec: &TestSpec, interrupt: &AtomicBool) -> TestRun {
             }
             let trial = simulate_trial(
                 &spec.routine,
-                &trajectory,
+                &planned,
                 &spec.terrain,
                 seed,
                 Pace::Fast,

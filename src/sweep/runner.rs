@@ -6,10 +6,9 @@
 use super::jobs::{Job, Plan, Shard};
 use super::results::Outcome;
 use super::settings::Setting;
-use crate::compile::trajectory::Trajectory;
 use crate::diag::Diagnostic;
 use crate::pipeline;
-use crate::robot::preflight::HOME;
+use crate::robot::preflight::{HOME, Planned};
 use crate::run::Ending;
 use crate::run::simulate::{Pace, simulate_trial};
 use crate::terrain::spec::Terrain;
@@ -20,7 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Debug)]
 pub struct Prepared {
     pub setting: Setting,
-    pub trajectory: Result<Trajectory, Diagnostic>,
+    pub planned: Result<Planned, Diagnostic>,
 }
 
 /// Compiles and preflights every setting from the robot's home joints, as `check` does.
@@ -28,8 +27,8 @@ pub fn prepare(settings: Vec<Setting>) -> Vec<Prepared> {
     settings
         .into_par_iter()
         .map(|setting| {
-            let trajectory = pipeline::compile_and_preflight(&setting.routine, &HOME).map(|(t, _)| t);
-            Prepared { setting, trajectory }
+            let planned = pipeline::compile_and_preflight(&setting.routine, &HOME);
+            Prepared { setting, planned }
         })
         .collect()
 }
@@ -55,12 +54,12 @@ pub fn run(prepared: &[Prepared], run: &Run<'_>) -> Vec<(Job, Outcome)> {
                 return None;
             }
             let setting = &prepared[job.setting];
-            let outcome = match &setting.trajectory {
+            let outcome = match &setting.planned {
                 Err(_) => Outcome::Refused,
-                Ok(trajectory) => {
+                Ok(planned) => {
                     let trial = simulate_trial(
                         &setting.setting.routine,
-                        trajectory,
+                        planned,
                         &run.terrains[job.terrain],
                         job.seed(run.seed),
                         Pace::Fast,

@@ -539,7 +539,7 @@ fn period_two_force_jumps_are_under_one_percent_of_ticks() {
     let checked = crate::pipeline::check_file(&mut ws, &path).expect("read ablation.dig");
     let (mut ticks, mut zigzags) = (0usize, 0usize);
     for routine in &checked.routines {
-        let (trajectory, _) = crate::pipeline::compile_and_preflight(routine, &crate::robot::preflight::HOME)
+        let planned = crate::pipeline::compile_and_preflight(routine, &crate::robot::preflight::HOME)
             .expect("preflight");
         for name in ["pebbles", "gravel", "slate", "mulch", "soil"] {
             let medium = Logged {
@@ -548,14 +548,7 @@ fn period_two_force_jumps_are_under_one_percent_of_ticks() {
             };
             let mut backend = SimBackend::new(&routine.tool, &routine.cell, medium);
             let control = Control::new(&routine.controller, &routine.cell);
-            crate::run::run(
-                &mut backend,
-                &trajectory,
-                &control,
-                &trajectory.joints[0],
-                None,
-                &AtomicBool::new(false),
-            );
+            crate::run::run(&mut backend, &planned, &control, None, &AtomicBool::new(false));
             let f = &backend.medium.forces;
             let mut here = 0;
             for k in 1..f.len().saturating_sub(1) {

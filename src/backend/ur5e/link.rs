@@ -8,10 +8,10 @@
 //! the routine (no reconnecting mid-routine: the robot program's watchdog stops the arm).
 
 use super::latency::Latency;
-use crate::compile::trajectory::DT;
 use crate::robot::program::{Command, ProgramState, registers};
 use crate::robot::ur5e::Joints;
 use crate::rtde::{ControllerVersion, Recipe, RtdeClient, RtdeError};
+use crate::trajectory::DT;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 use thiserror::Error;

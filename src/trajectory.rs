@@ -1,10 +1,10 @@
-//! The compiler's output: the scoop-tip pose every control period, labelled with its phase.
-//! Everything later stages need travels with it — phase times, the edge's cumulative arc length
-//! (for completion %), the tool geometry and, once preflight has passed, the joint path — so the
-//! loop, preflight and recording read one value.
+//! The compiler's output, shared by every later stage: the scoop-tip pose every control period
+//! ([`DT`]), labelled with its phase. Everything later stages need travels with it — phase times,
+//! the edge's cumulative arc length (for completion %), the tool geometry — so preflight, the loop
+//! and recording read one value. Preflight wraps it with the joint path it proved
+//! ([`crate::robot::preflight::Planned`]); only that runs.
 
 use crate::geometry::Pose;
-use crate::robot::ur5e::Joints;
 use crate::routine::Tool;
 use serde::Serialize;
 
@@ -66,10 +66,6 @@ pub struct Trajectory {
     /// Cumulative path length of the cutting edge at each sample (m), starting at 0.
     pub arc_length: Vec<f64>,
     pub tool: Tool,
-    /// The arm's joints along the motion commanded at zero load (the plan's samples, then the
-    /// settle), as preflight proved them (empty until it has run): the first entry is the IK
-    /// branch the approach move must bring the arm onto.
-    pub joints: Vec<Joints>,
 }
 
 impl Trajectory {
