@@ -2,6 +2,7 @@
 //! every routine and preflight it. Each stage keeps its own error type; this is the edge where
 //! they all become [`Diagnostic`]s pointing at the routine.
 
+use crate::check::test_spec::TestSpec;
 use crate::check::{self, scope::Workspace};
 use crate::compile;
 use crate::control::{Control, commanded_at_zero_load};
@@ -9,7 +10,6 @@ use crate::diag::Diagnostic;
 use crate::robot::preflight::{self, Planned};
 use crate::robot::ur5e::Joints;
 use crate::routine::Routine;
-use crate::script_test::TestSpec;
 use crate::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 

@@ -14,12 +14,13 @@ pub mod scope;
 pub mod stdlib;
 pub mod terrain;
 pub mod test_item;
+pub mod test_spec;
 pub mod tree;
 
 use crate::diag::Diagnostic;
 use crate::routine::Routine;
-use crate::script_test::TestSpec;
 use scope::Workspace;
+use test_spec::TestSpec;
 use tree::{Map, Node, NodeKind};
 
 /// The routine item's expanded tree, before defaults (what `--set` and `--controller` edit).

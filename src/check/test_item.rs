@@ -7,9 +7,9 @@ use super::controller::read_controller;
 use super::fields::{Bound, Fields};
 use super::scope::Workspace;
 use super::terrain::read_terrain;
+use super::test_spec::{Expectation, Metric, TestSpec};
 use super::tree::{Map, Node, NodeKind};
 use crate::diag::{Diagnostic, suggest};
-use crate::script_test::{Expectation, Metric, TestSpec};
 use crate::units::Dim;
 
 /// Most trials a test may ask for: a test is a check, not a study (`shovel sweep` is for those).

@@ -50,6 +50,7 @@ pub mod oscillation;
 pub mod pds;
 pub mod profile;
 mod scoop;
+pub mod user_primitive;
 mod validate;
 
 #[cfg(test)]

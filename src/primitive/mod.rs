@@ -1,10 +1,12 @@
-//! # User primitives (Rhai), part of compile
+//! # User primitives (Rhai): the scripts
 //!
 //! A researcher's oscillatory primitive, written in Rhai: a script declares its
 //! parameters with their units and a function of time and phase that returns an offset on top
 //! of the routine's pose. The checker loads the script ([`script`]) and unit-checks the fields a
-//! routine gives its part; the compiler asks the script once per sample of penetrate and drag
-//! ([`modifier`]) and feeds the answers in like swivel and twist — never inside the 500 Hz loop.
+//! routine gives its part, which a [`crate::routine::Routine`] carries as [`UserPrimitive`]s;
+//! the compiler asks the script once per sample of penetrate and drag
+//! ([`crate::compile::user_primitive`]) and feeds the answers in like swivel and twist — never
+//! inside the 500 Hz loop. This module knows nothing of the stages that use it.
 //! Every script runs in one sandboxed engine ([`sandbox`]); every problem is a
 //! [`PrimitiveError`] located in the script ([`error`]).
 //!
@@ -32,12 +34,10 @@
 //! accepted where numbers are expected (`sin(1)`, `#{ yaw: 0 }`); `PI()` is π.
 
 pub mod error;
-pub mod modifier;
 pub mod sandbox;
 pub mod script;
 
 pub use error::PrimitiveError;
-pub use modifier::Tabulated;
 pub use script::{Param, Script};
 
 use crate::source::Span;

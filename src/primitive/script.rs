@@ -33,7 +33,7 @@ pub struct Script {
     pub file: FileId,
     pub text: String,
     pub params: Vec<Param>,
-    pub(super) ast: AST,
+    pub(crate) ast: AST,
 }
 
 impl std::fmt::Debug for Script {
@@ -127,7 +127,7 @@ impl Script {
         self.params.iter().find(|p| p.name == name)
     }
 
-    pub(super) fn text(&self) -> ScriptText<'_> {
+    pub(crate) fn text(&self) -> ScriptText<'_> {
         ScriptText {
             file: self.file,
             name: &self.name,

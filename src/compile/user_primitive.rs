@@ -1,15 +1,14 @@
-//! Running a primitive when its routine compiles: the script's `offset(t, phase, p)` is asked
+//! User primitives in the compiler: the script's `offset(t, phase, p)` is asked
 //! once per 2 ms sample of penetrate and drag (t ∈ [t0, t2]), ahead of the control loop, and its
 //! answers become a table the compiler reads like any other [`Modifier`]. Nothing of the script
 //! runs in the 500 Hz tick. Each call runs under the sandbox's bounds; a call that throws, breaks
 //! a bound, returns something other than a map of finite numbers, or names an unknown key is an
 //! error at the script's line.
 
-use super::UserPrimitive;
-use super::error::PrimitiveError;
-use super::sandbox::engine;
-use super::script::OFFSET_FN;
-use crate::compile::modifier::{Modifier, ModifierContext, Offset};
+use super::modifier::{Modifier, ModifierContext, Offset};
+use crate::primitive::sandbox::engine;
+use crate::primitive::script::OFFSET_FN;
+use crate::primitive::{PrimitiveError, UserPrimitive};
 use crate::trajectory::{DT, Phase};
 use rhai::{CallFnOptions, Dynamic, Map, Scope};
 
