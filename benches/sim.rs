@@ -56,7 +56,7 @@ fn control_tick(bencher: divan::Bencher, routine: &str) {
     let trajectory = planned.trajectory();
     let control = Control::new(&routine.controller, &routine.cell);
     let index = trajectory.samples.len() / 2;
-    let (now, next) = plan_at(&trajectory, index);
+    let (now, next) = plan_at(trajectory, index);
     let mut state = ControlState::start(*now);
     // A load inside RAIC's band, so every gain is computed on the slow path.
     let wrench = Vector6::new(-28.0, 6.0, 9.0, 0.4, -1.2, 0.3);
@@ -90,7 +90,7 @@ fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
                 state: &mut State,
                 index| {
         backend.read(state).expect("read");
-        let (now, next) = plan_at(&trajectory, index);
+        let (now, next) = plan_at(trajectory, index);
         let out = control.tick(control_state, now, next, &state.wrench);
         backend.command(&out.command).expect("the arm follows");
     };

@@ -29,7 +29,7 @@ const PROGRAM: &str = "def shovel_servo():\n  rtde_set_watchdog(\"input_int_regi
 
 fn emulator(last_octet: u8) -> EmulatorHandle {
     let bind = IpAddr::V4(Ipv4Addr::new(127, 0, 0, last_octet));
-    let options = EmulatorOptions::lab(bind).expect("stdlib equipment");
+    let options = lab_options(bind);
     Emulator::start(options).expect("the emulator binds its ports")
 }
 
@@ -343,10 +343,16 @@ fn the_dashboard_answers_line_by_line_and_foreign_programs_are_refused() {
 fn a_port_already_taken_is_an_error_naming_the_address() {
     let handle = emulator(23);
     let bind = IpAddr::V4(Ipv4Addr::new(127, 0, 0, 23));
-    let again = Emulator::start(EmulatorOptions::lab(bind).expect("stdlib equipment"));
+    let again = Emulator::start(lab_options(bind));
     let message = again.err().map(|e| e.to_string()).unwrap_or_default();
     assert!(message.contains("127.0.0.23:30004"), "{message}");
     handle.shutdown();
-    let rebound = Emulator::start(EmulatorOptions::lab(bind).expect("stdlib equipment"));
+    let rebound = Emulator::start(lab_options(bind));
     assert!(rebound.is_ok(), "shutdown frees the ports");
+}
+
+/// The stdlib's lab cell and scoop on `bind`, free air.
+fn lab_options(bind: std::net::IpAddr) -> EmulatorOptions {
+    let (cell, tool) = shovel::check::equipment::lab_equipment().expect("the stdlib's lab cell and scoop");
+    EmulatorOptions::new(bind, cell, tool)
 }

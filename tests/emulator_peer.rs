@@ -5,7 +5,7 @@
 
 mod support;
 
-use shovel::emulate::{Emulator, EmulatorOptions};
+use shovel::emulate::Emulator;
 use shovel::robot::preflight::HOME;
 use std::net::{IpAddr, Ipv4Addr};
 use std::process::Command;
@@ -21,7 +21,7 @@ fn ur_rtde_receive_interface_reads_joints_pose_and_safety_bits_from_the_emulator
         return;
     };
     let ip = IpAddr::V4(Ipv4Addr::new(127, 0, 0, 48));
-    let handle = Emulator::start(EmulatorOptions::lab(ip).expect("lab")).expect("emulator");
+    let handle = Emulator::start(support::lab(ip)).expect("emulator");
     let out = Command::new(python)
         .arg(support::repo().join("tests/peer/ur_rtde_receive.py"))
         .arg(ip.to_string())

@@ -65,7 +65,7 @@ fn run_to_stop(routine: &str, seed: u64) -> Stop {
     let last = trajectory.samples.len() - 1;
     for index in 0..last {
         backend.read(&mut state).expect("read");
-        progress.update(&trajectory, &state.pose.translation.vector);
+        progress.update(trajectory, &state.pose.translation.vector);
         let phase = trajectory.samples[index].phase;
         if state.safety == Safety::ProtectiveStop {
             let plan = trajectory.samples[index].pose.translation.vector;
@@ -75,7 +75,7 @@ fn run_to_stop(routine: &str, seed: u64) -> Stop {
                 force: cause.force,
                 phase,
                 attractor_behind: (plan - control_state.attractor.translation.vector).norm(),
-                completion: progress.percent(&trajectory),
+                completion: progress.percent(trajectory),
                 largest_attractor_step,
                 moved_while_scooping: scoop_started_at.map_or(0.0, |at: nalgebra::Vector3<f64>| {
                     (state.pose.translation.vector - at).norm()
@@ -85,7 +85,7 @@ fn run_to_stop(routine: &str, seed: u64) -> Stop {
         if phase == Phase::Scoop && scoop_started_at.is_none() {
             scoop_started_at = Some(state.pose.translation.vector);
         }
-        let (now, next) = plan_at(&trajectory, index);
+        let (now, next) = plan_at(trajectory, index);
         let before = control_state.attractor.translation.vector;
         let out = control.tick(&mut control_state, now, next, &state.wrench);
         largest_attractor_step =

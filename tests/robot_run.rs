@@ -10,7 +10,7 @@ mod support;
 
 use support::text;
 
-use shovel::emulate::{Emulator, EmulatorHandle, EmulatorOptions, StopReason};
+use shovel::emulate::{Emulator, EmulatorHandle, StopReason};
 use shovel::robot::preflight::HOME;
 use shovel::run::metrics::TrialMetrics;
 use shovel::run::simulate::{Pace, simulate_trial};
@@ -36,7 +36,7 @@ fn temp(name: &str) -> PathBuf {
 }
 
 fn emulator(ip: IpAddr, terrain: &str, seed: u64) -> EmulatorHandle {
-    let mut options = EmulatorOptions::lab(ip).expect("the stdlib lab cell and scoop");
+    let mut options = support::lab(ip);
     options.terrain = Some(shovel::check::terrain::stdlib_terrain(terrain).expect("a stdlib terrain"));
     options.seed = seed;
     Emulator::start(options).unwrap_or_else(|e| panic!("starting the emulator on {ip}: {e}"))

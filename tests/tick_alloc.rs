@@ -41,7 +41,7 @@ fn the_control_tick_allocates_nothing() {
             for index in 0..trajectory.samples.len() {
                 let load = 80.0 * ((index as f64) * 0.003).sin().abs();
                 let wrench = Vector6::new(-load, 0.2 * load, 0.1 * load, 0.0, 0.05 * load, 0.0);
-                let (now, next) = plan_at(&trajectory, index);
+                let (now, next) = plan_at(trajectory, index);
                 std::hint::black_box(control.tick(&mut state, now, next, &wrench));
             }
         });
@@ -80,14 +80,14 @@ fn the_robot_tick_over_rtde_allocates_nothing_once_started() {
     use shovel::backend::ur5e::Ur5eBackend;
     use shovel::backend::ur5e::link::Link;
     use shovel::backend::{Safety, State};
-    use shovel::emulate::{Emulator, EmulatorOptions};
+    use shovel::emulate::Emulator;
     use shovel::robot::preflight::HOME;
     use shovel::robot::program::{ServoSettings, program};
     use shovel::robot::wrench::{ReportedAt, WrenchFilter};
     use std::time::Duration;
 
     let ip = std::net::IpAddr::V4(std::net::Ipv4Addr::new(127, 0, 0, 60));
-    let handle = Emulator::start(EmulatorOptions::lab(ip).expect("lab")).expect("emulator");
+    let handle = Emulator::start(support::lab(ip)).expect("emulator");
     let routine = ablation("raic_pds");
     let link = Link::connect(
         handle.rtde_address(),

@@ -274,12 +274,12 @@ mod tests {
         assert_eq!(limits.about, crate::routine::TorquePoint::Flange);
         let (mut backend, planned) = started_with(Drag(58.0), limits);
         let trajectory = planned.trajectory();
-        let cause = first_stop(&mut backend, &trajectory).expect("a stop");
+        let cause = first_stop(&mut backend, trajectory).expect("a stop");
         assert!(cause.force < 58.0 && cause.torque > 10.0, "{cause:?}");
         let (mut backend, planned) = started_with(Drag(58.0), force_rule());
         let trajectory = planned.trajectory();
         assert_eq!(
-            first_stop(&mut backend, &trajectory),
+            first_stop(&mut backend, trajectory),
             None,
             "58 N alone is under the limit"
         );

@@ -14,7 +14,7 @@
 
 use super::error::CalibrateError;
 use super::objective::{Settings, Simulated, Terms};
-use super::spec::{Cell, Measured};
+use crate::check::calibration::spec::{Cell, Measured};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
 use crate::robot::preflight::Planned;

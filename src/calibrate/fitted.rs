@@ -7,8 +7,8 @@
 //! item. Names resolve as in the calibration's file: its own items through `use "…" as source;`,
 //! the stdlib's as `std::module::name`.
 
-use super::params::{format_value, item_paths};
-use super::spec::{Calibration, FreeParam};
+use crate::check::calibration::params::{format_value, item_paths};
+use crate::check::calibration::spec::{Calibration, FreeParam};
 use crate::check::scope::Workspace;
 use crate::check::tree::{Node, NodeKind};
 use crate::units::Dim;

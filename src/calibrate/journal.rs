@@ -26,7 +26,7 @@ pub struct Entry {
     pub index: u32,
     /// The coordinates' bits (hex, comma-separated): the candidate's identity.
     pub key: String,
-    /// Search coordinates (the optimiser's point; [`super::params::share`] maps them to ranges).
+    /// Search coordinates (the optimiser's point; [`crate::check::calibration::params::share`] maps them to ranges).
     pub point: Vec<f64>,
     pub values: Vec<Value>,
     pub objective: f64,

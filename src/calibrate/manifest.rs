@@ -7,10 +7,10 @@
 
 use super::error::CalibrateError;
 use super::journal;
-use super::objective::Settings;
-use super::optimise::{Finish, Search};
+use super::optimise::Finish;
 use super::report::Verdict;
-use super::spec::Calibration;
+use crate::check::calibration::spec::Calibration;
+use crate::check::calibration::spec::{Search, Settings};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

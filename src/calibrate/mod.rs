@@ -1,6 +1,6 @@
 //! Calibration (`shovel calibrate`): fits the simulator's parameters — fields of terrains, or of
 //! items terrains use — to measured outcomes, so a lab can make the simulator's verdicts agree
-//! with its own material. The checker reads a `calibration` item into a [`spec::Calibration`]
+//! with its own material. The checker reads a `calibration` item into a [`crate::check::calibration::spec::Calibration`]
 //! (`check::calibration`); this stage runs it:
 //!
 //! 1. every cell's routine compiles and preflights once ([`evaluate::prepare`]);
@@ -28,19 +28,18 @@ pub mod journal;
 pub mod manifest;
 pub mod objective;
 pub mod optimise;
-pub mod params;
 pub mod report;
 mod search;
-pub mod spec;
 pub mod svg;
 
+use crate::check::calibration::params;
+use crate::check::calibration::spec::{Calibration, Role};
 use crate::check::scope::Workspace;
 use error::CalibrateError;
 use journal::{Entry, Journal};
 use manifest::Manifest;
 use report::{CellRow, ParamRow, Report};
 use search::{Evaluator, values_of};
-use spec::{Calibration, Role};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 

@@ -21,7 +21,8 @@
 //! included. Per terrain, [`ranking`] says whether the conditions' simulated volumes come in the
 //! measured order.
 
-use super::spec::Measured;
+use crate::check::calibration::spec::Measured;
+pub use crate::check::calibration::spec::{PstopVolume, Settings};
 use crate::run::metrics::Spread;
 use serde::{Deserialize, Serialize};
 
@@ -32,46 +33,6 @@ pub const PSTOP_TOLERANCE: f64 = 0.20;
 pub const COMPLETION_TOLERANCE: f64 = 0.15;
 /// Floating-point slack at the tolerance edges: a difference of exactly 20 points is within.
 const EDGE: f64 = 1e-9;
-
-/// The objective's weights and scales (the `objective` block).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Settings {
-    pub pstop: f64,
-    pub completion: f64,
-    pub volume: f64,
-    /// The completion difference that costs 1 (ratio; default 15 points).
-    pub completion_scale: f64,
-    /// v0, added to both volumes (cm³; default 5).
-    pub volume_floor_cm3: f64,
-    /// The volume ratio that costs 1, and the tolerance band (default 1.33).
-    pub volume_factor: f64,
-    /// What a P-stopped trial's volume counts as, in the measured means and the simulated ones.
-    pub pstop_volume: PstopVolume,
-}
-
-/// How the measured volumes count a P-stopped trial (the `objective`'s `pstop_volume`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PstopVolume {
-    /// As 0 cm³ (the paper's sweep convention).
-    Zero,
-    /// As what the scoop held when it stopped.
-    Held,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            pstop: 1.0,
-            completion: 1.0,
-            volume: 1.0,
-            completion_scale: 0.15,
-            volume_floor_cm3: 5.0,
-            volume_factor: 1.33,
-            pstop_volume: PstopVolume::Zero,
-        }
-    }
-}
 
 /// What one cell's simulated trials showed: counts, means and their standard errors.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -1,5 +1,5 @@
 //! The optimiser: CMA-ES (the `cmaes` crate) over the free parameters' search coordinates
-//! ([`super::params`]), started at the items' own values with step σ0 = `step` (a share of each
+//! ([`crate::check::calibration::params`]), started at the items' own values with step σ0 = `step` (a share of each
 //! range) and seeded, so the same settings sample the same candidates on every run.
 //!
 //! The crate evaluates a generation inside one call, one point after another; calibration
@@ -13,34 +13,10 @@
 //! generation's update costs microseconds, so replaying from the start each time is cheap.
 
 use super::error::CalibrateError;
+use crate::check::calibration::spec::Search;
 use cmaes::{CMAESOptions, DVector};
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
-
-/// The optimiser's settings (the `search` block; flags override them).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Search {
-    /// Generations to run at most.
-    pub generations: u32,
-    /// Candidates per generation (λ).
-    pub population: u32,
-    /// The optimiser's own seed (the trials' seeds are the calibration's `seed`).
-    pub seed: u64,
-    /// Initial step size σ0 in search coordinates: a share of every range.
-    pub step: f64,
-    /// Stop after the generation in which this many candidates have been evaluated.
-    pub max_evaluations: Option<u64>,
-}
-
-impl Search {
-    pub const DEFAULT_GENERATIONS: u32 = 40;
-    pub const DEFAULT_STEP: f64 = 0.25;
-
-    /// CMA-ES's usual population for `dims` parameters: 4 + ⌊3 ln n⌋.
-    pub fn default_population(dims: usize) -> u32 {
-        4 + (3.0 * (dims.max(1) as f64).ln()).floor() as u32
-    }
-}
 
 /// The bits of a candidate's coordinates: what identifies it exactly across a replay.
 pub fn key(point: &[f64]) -> Vec<u64> {

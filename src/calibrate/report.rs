@@ -7,7 +7,7 @@
 use super::error::CalibrateError;
 use super::evaluate::CellOutcome;
 use super::objective::{self, Ranking, Settings, Within};
-use super::spec::{Calibration, Measured, Role};
+use crate::check::calibration::spec::{Calibration, Measured, Role};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -4,12 +4,13 @@
 //! as its batch finishes. It ends when the optimiser stops or on an interrupt, with every
 //! evaluation in the optimiser's order.
 
+use super::Progress;
 use super::error::CalibrateError;
 use super::evaluate::{self, Batch, CellOutcome, Prepared};
 use super::journal::{self, CellEntry, Entry, Journal};
 use super::optimise::{self, Finish};
-use super::spec::Calibration;
-use super::{Progress, params};
+use crate::check::calibration::params;
+use crate::check::calibration::spec::Calibration;
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicBool, Ordering};
 

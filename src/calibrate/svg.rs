@@ -4,8 +4,8 @@
 //! simulated bar outside its tolerance band. Drawn with plotters from the report's numbers.
 
 use super::report::{CellRow, Report};
-use super::spec::Role;
 use crate::calibrate::evaluate::CellOutcome;
+use crate::check::calibration::spec::Role;
 use crate::plot::{bars, style};
 use plotters::prelude::*;
 

@@ -2,6 +2,7 @@
 //! trees: geometry and limits every later stage relies on.
 
 use super::fields::{Bound, Fields};
+use super::scope::Workspace;
 use super::tree::Node;
 use crate::diag::Diagnostic;
 use crate::geometry;
@@ -19,6 +20,42 @@ pub fn item_parts(node: &Node) -> (String, Option<&super::tree::Map>) {
         super::tree::NodeKind::Map(fields) => ("(inline)".into(), Some(fields)),
         _ => (String::new(), None),
     }
+}
+
+/// The stdlib's lab cell (`std::cell::lab`) and scoop (`std::tools::scoop`): the equipment the
+/// emulated arm carries and the limits its protective stop uses, resolved as a routine's would be.
+pub fn lab_equipment() -> Result<(Cell, Tool), String> {
+    let mut workspace = Workspace::new();
+    let mut diagnostics = Vec::new();
+    let problems = |diagnostics: &[Diagnostic]| {
+        let messages: Vec<&str> = diagnostics.iter().map(|d| d.message.as_str()).collect();
+        if messages.is_empty() {
+            "not found".to_string()
+        } else {
+            messages.join("; ")
+        }
+    };
+    let cell = workspace
+        .std_item("cell", "lab")
+        .and_then(|node| read_cell(&node, &mut diagnostics))
+        .filter(|_| diagnostics.is_empty())
+        .ok_or_else(|| {
+            format!(
+                "reading the stdlib's `std::cell::lab`: {}",
+                problems(&diagnostics)
+            )
+        })?;
+    let tool = workspace
+        .std_item("tools", "scoop")
+        .and_then(|node| read_tool(&node, &mut diagnostics))
+        .filter(|_| diagnostics.is_empty())
+        .ok_or_else(|| {
+            format!(
+                "reading the stdlib's `std::tools::scoop`: {}",
+                problems(&diagnostics)
+            )
+        })?;
+    Ok((cell, tool))
 }
 
 pub fn read_tool(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Tool> {

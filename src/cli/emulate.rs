@@ -27,8 +27,8 @@ pub fn run(bind: IpAddr, terrain: &str, seed: u64, output: Output) -> i32 {
             return exit::USAGE;
         }
     };
-    let mut options = match EmulatorOptions::lab(bind) {
-        Ok(options) => options,
+    let mut options = match crate::check::equipment::lab_equipment() {
+        Ok((cell, tool)) => EmulatorOptions::new(bind, cell, tool),
         Err(error) => {
             eprintln!("error: {error}");
             return exit::USER;

@@ -454,6 +454,6 @@ mod tests;
 /// controller, the dashboard and the script ports start from.
 #[cfg(test)]
 pub(crate) fn in_air() -> Controller {
-    let (cell, tool) = crate::emulate::lab_equipment().expect("stdlib equipment");
+    let (cell, tool) = crate::check::equipment::lab_equipment().expect("stdlib equipment");
     Controller::new(&tool, &cell, Box::new(crate::backend::sim::Air))
 }

@@ -1,7 +1,7 @@
 //! The controller's contract, stepped cycle by cycle without sockets.
 
 use super::*;
-use crate::emulate::lab_equipment;
+use crate::check::equipment::lab_equipment;
 use crate::emulate::program::{ProgramSettings, Watchdog, parse_program};
 use nalgebra::Vector6;
 

@@ -16,7 +16,6 @@ pub mod variables;
 pub use status::{ProgramState, RuntimeState, SafetyMode, Status, StopReason};
 
 use crate::backend::sim::{Air, Medium};
-use crate::check::scope::Workspace;
 use crate::routine::{Cell, Tool};
 use crate::terrain::TerrainModel;
 use crate::terrain::spec::Terrain;
@@ -76,17 +75,17 @@ pub struct EmulatorOptions {
 }
 
 impl EmulatorOptions {
-    /// The stdlib's lab cell and scoop on `bind`, free air, seed 0, UR's ports.
-    pub fn lab(bind: IpAddr) -> Result<EmulatorOptions, EmulateError> {
-        let (cell, tool) = lab_equipment()?;
-        Ok(EmulatorOptions {
+    /// An arm carrying `tool` in `cell` (resolved values, e.g.
+    /// [`crate::check::equipment::lab_equipment`]) on `bind`: free air, seed 0, UR's ports.
+    pub fn new(bind: IpAddr, cell: Cell, tool: Tool) -> EmulatorOptions {
+        EmulatorOptions {
             bind,
             terrain: None,
             seed: 0,
             tool,
             cell,
             ports: Ports::default(),
-        })
+        }
     }
 }
 
@@ -352,8 +351,6 @@ pub const DEFAULT_BIND: IpAddr = IpAddr::V4(Ipv4Addr::LOCALHOST);
 /// What can go wrong starting or running the emulator.
 #[derive(Debug, thiserror::Error)]
 pub enum EmulateError {
-    #[error("reading the stdlib's `{item}`: {problems}")]
-    Equipment { item: &'static str, problems: String },
     #[error("building the terrain: {0}")]
     Terrain(#[from] crate::terrain::TerrainError),
     #[error("binding {what} on {address}: {source}")]
@@ -367,36 +364,4 @@ pub enum EmulateError {
         what: &'static str,
         source: std::io::Error,
     },
-}
-
-/// The stdlib's lab cell (`std::cell::lab`) and scoop (`std::tools::scoop`): the equipment the
-/// emulated arm carries and the limits its protective stop uses.
-pub fn lab_equipment() -> Result<(Cell, Tool), EmulateError> {
-    let mut workspace = Workspace::new();
-    let mut diagnostics = Vec::new();
-    let problems = |diagnostics: &[crate::diag::Diagnostic]| {
-        let messages: Vec<&str> = diagnostics.iter().map(|d| d.message.as_str()).collect();
-        if messages.is_empty() {
-            "not found".to_string()
-        } else {
-            messages.join("; ")
-        }
-    };
-    let cell = workspace
-        .std_item("cell", "lab")
-        .and_then(|node| crate::check::equipment::read_cell(&node, &mut diagnostics))
-        .filter(|_| diagnostics.is_empty())
-        .ok_or_else(|| EmulateError::Equipment {
-            item: "std::cell::lab",
-            problems: problems(&diagnostics),
-        })?;
-    let tool = workspace
-        .std_item("tools", "scoop")
-        .and_then(|node| crate::check::equipment::read_tool(&node, &mut diagnostics))
-        .filter(|_| diagnostics.is_empty())
-        .ok_or_else(|| EmulateError::Equipment {
-            item: "std::tools::scoop",
-            problems: problems(&diagnostics),
-        })?;
-    Ok((cell, tool))
 }

@@ -172,3 +172,9 @@ pub fn python_reads_recording(path: &Path, ticks: usize) {
     assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
     assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
 }
+
+/// The emulator with the stdlib's lab cell and scoop on `bind`, free air.
+pub fn lab(bind: std::net::IpAddr) -> shovel::emulate::EmulatorOptions {
+    let (cell, tool) = shovel::check::equipment::lab_equipment().expect("the stdlib's lab cell and scoop");
+    shovel::emulate::EmulatorOptions::new(bind, cell, tool)
+}

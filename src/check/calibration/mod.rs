@@ -6,6 +6,9 @@
 //! cell's terrain or of an item nested in one (a terrain's `model`); its range's ends have the
 //! field's dimension, min below max, and both ends must be values the terrain accepts.
 
+pub mod params;
+pub mod spec;
+
 use super::controller::read_controller;
 use super::eval::eval_unit;
 use super::fields::{Bound, Fields};
@@ -13,14 +16,12 @@ use super::scope::{Lookup, Workspace};
 use super::terrain::read_terrain;
 use super::test_item::{MAX_TRIALS, count, item_field};
 use super::tree::{Entry, Map, Node, NodeKind};
-use crate::calibrate::objective::{PstopVolume, Settings};
-use crate::calibrate::optimise::Search;
-use crate::calibrate::params::{self, item_paths};
-use crate::calibrate::spec::{Calibration, Cell, DisplayUnit, FreeParam, Measured, Role};
 use crate::diag::{Diagnostic, has_errors, suggest};
 use crate::parse::{self, ast};
 use crate::source::{FileId, Span};
 use crate::units::{Dim, Quantity};
+use params::item_paths;
+use spec::{Calibration, Cell, DisplayUnit, FreeParam, Measured, PstopVolume, Role, Search, Settings};
 
 /// Simulated trials per cell when the item gives none (as many as the paper ran per setting).
 pub const DEFAULT_TRIALS: u64 = 6;

@@ -1,15 +1,14 @@
-//! A checked `calibration` item: what the checker (`check::calibration`) reads out of the value
-//! tree and every later step of `shovel calibrate` works from — the cells with their routines,
+//! A checked `calibration` item, as plain data: what the checker ([`super`]) reads out of the
+//! value tree and every step of `shovel calibrate` (`crate::calibrate`) works from — the cells with their routines,
 //! terrain trees and measurements, the free parameters with their ranges, the objective's
 //! settings and the optimiser's. Terrains stay value trees here: candidates are placed into them
 //! by path and read back by the checker's terrain reader ([`super::params`]).
 
-use super::objective;
-use super::optimise::Search;
 use crate::check::tree::Node;
 use crate::routine::Routine;
 use crate::source::Span;
 use crate::units::Dim;
+use serde::{Deserialize, Serialize};
 
 /// A `calibration` item, checked.
 #[derive(Debug, Clone)]
@@ -24,7 +23,7 @@ pub struct Calibration {
     /// Fitted cells first, in the order written, then the predictions.
     pub cells: Vec<Cell>,
     pub free: Vec<FreeParam>,
-    pub objective: objective::Settings,
+    pub objective: Settings,
     pub search: Search,
 }
 
@@ -127,5 +126,70 @@ impl DisplayUnit {
                 scale: 1.0,
             },
         }
+    }
+}
+
+/// The objective's weights and scales (the `objective` block).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub pstop: f64,
+    pub completion: f64,
+    pub volume: f64,
+    /// The completion difference that costs 1 (ratio; default 15 points).
+    pub completion_scale: f64,
+    /// v0, added to both volumes (cm³; default 5).
+    pub volume_floor_cm3: f64,
+    /// The volume ratio that costs 1, and the tolerance band (default 1.33).
+    pub volume_factor: f64,
+    /// What a P-stopped trial's volume counts as, in the measured means and the simulated ones.
+    pub pstop_volume: PstopVolume,
+}
+
+/// How the measured volumes count a P-stopped trial (the `objective`'s `pstop_volume`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PstopVolume {
+    /// As 0 cm³ (the paper's sweep convention).
+    Zero,
+    /// As what the scoop held when it stopped.
+    Held,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            pstop: 1.0,
+            completion: 1.0,
+            volume: 1.0,
+            completion_scale: 0.15,
+            volume_floor_cm3: 5.0,
+            volume_factor: 1.33,
+            pstop_volume: PstopVolume::Zero,
+        }
+    }
+}
+
+/// The optimiser's settings (the `search` block; flags override them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Search {
+    /// Generations to run at most.
+    pub generations: u32,
+    /// Candidates per generation (λ).
+    pub population: u32,
+    /// The optimiser's own seed (the trials' seeds are the calibration's `seed`).
+    pub seed: u64,
+    /// Initial step size σ0 in search coordinates: a share of every range.
+    pub step: f64,
+    /// Stop after the generation in which this many candidates have been evaluated.
+    pub max_evaluations: Option<u64>,
+}
+
+impl Search {
+    pub const DEFAULT_GENERATIONS: u32 = 40;
+    pub const DEFAULT_STEP: f64 = 0.25;
+
+    /// CMA-ES's usual population for `dims` parameters: 4 + ⌊3 ln n⌋.
+    pub fn default_population(dims: usize) -> u32 {
+        4 + (3.0 * (dims.max(1) as f64).ln()).floor() as u32
     }
 }

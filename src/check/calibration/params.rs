@@ -136,8 +136,8 @@ pub fn rounded(param: &FreeParam, si: f64) -> f64 {
 
 #[cfg(test)]
 pub(crate) mod tests {
+    use super::super::spec::DisplayUnit;
     use super::*;
-    use crate::calibrate::spec::DisplayUnit;
     use crate::check::tree::Map;
     use crate::source::Span;
     use crate::units::Dim;
