@@ -157,3 +157,81 @@ fn plan_warns_about_preflight_but_still_writes_the_plan() {
     );
     assert!(run.stdout().starts_with("t,x,y,z,qx,qy,qz,qw,phase\n"));
 }
+
+/// The same class of mistake gives the same exit code in every subcommand: a flag that names
+/// something that does not exist (or is not of its kind) is a command-line error, 2; a script
+/// that does not check is 1. `run` and `emulate` refuse before connecting or binding.
+#[test]
+fn the_same_mistake_exits_with_the_same_code_in_every_subcommand() {
+    let file = "scripts/paper/ablation.dig";
+    let wrong_routine: [&[&str]; 5] = [
+        &["plan", file, "--routine", "raic_pdss"],
+        &["sim", file, "--routine", "raic_pdss"],
+        &["plot", file, "--routine", "raic_pdss", "-o", "/nonexistent/x.svg"],
+        &["run", file, "--routine", "raic_pdss", "--robot", "127.0.0.1"],
+        &["sweep", file, "--routine", "raic_pdss", "--set", "dive.curve=0.5"],
+    ];
+    for args in wrong_routine {
+        let run = Run::new(args);
+        assert_eq!(run.code(), 2, "{args:?}: {}", run.stderr());
+        assert!(
+            run.stderr().contains("did you mean `raic_pds`"),
+            "{args:?}: {}",
+            run.stderr()
+        );
+    }
+    let wrong_terrain: [&[&str]; 3] = [
+        &["sim", file, "--routine", "raic_pds", "--terrain", "gravle"],
+        &[
+            "sweep",
+            file,
+            "--routine",
+            "raic_pds",
+            "--set",
+            "dive.curve=0.5",
+            "--terrain",
+            "gravle",
+        ],
+        &["emulate", "--bind", "127.0.0.9", "--terrain", "gravle"],
+    ];
+    for args in wrong_terrain {
+        let run = Run::new(args);
+        assert_eq!(run.code(), 2, "{args:?}: {}", run.stderr());
+        assert!(run.stderr().contains("--terrain"), "{args:?}: {}", run.stderr());
+    }
+    let not_a_controller: [&[&str]; 2] = [
+        &["sim", file, "--routine", "raic_pds", "--controller", "gravel"],
+        &[
+            "sweep",
+            file,
+            "--routine",
+            "raic_pds",
+            "--set",
+            "dive.curve=0.5",
+            "--controller",
+            "gravel",
+        ],
+    ];
+    for args in not_a_controller {
+        let run = Run::new(args);
+        assert_eq!(run.code(), 2, "{args:?}: {}", run.stderr());
+        assert!(
+            run.stderr().contains("not a controller"),
+            "{args:?}: {}",
+            run.stderr()
+        );
+    }
+    let bad = support::repo().join("tests/fixtures/check/units.dig");
+    let bad = bad.to_str().expect("a UTF-8 path");
+    for command in ["plan", "sim", "plot", "sweep", "check", "test"] {
+        let mut args = vec![command, bad];
+        if command == "plot" {
+            args.extend(["-o", "/nonexistent/x.svg"]);
+        }
+        if command == "sweep" {
+            args.extend(["--set", "dive.curve=0.5"]);
+        }
+        let run = Run::new(&args);
+        assert_eq!(run.code(), 1, "{args:?}: {}", run.stderr());
+    }
+}

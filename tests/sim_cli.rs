@@ -143,14 +143,15 @@ fn controller_and_terrain_name_stdlib_items_or_overrides() {
     assert_eq!(line["controller"], "impedance_paper");
     assert_eq!(line["terrain"], "gravel");
 
+    // A flag that does not resolve is a mistake on the command line: exit 2.
     let out = shovel(&["sim", ABLATION, "--routine", "raic_pds", "--terrain", "gravle"]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = text(&out.stderr);
     assert!(err.contains("--terrain"), "{err}");
     assert!(err.contains("gravel"), "a suggestion: {err}");
 
     let out = shovel(&["sim", ABLATION, "--routine", "raic_pds", "--controller", "gravel"]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(
         text(&out.stderr).contains("not a controller"),
         "{}",

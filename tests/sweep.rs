@@ -183,7 +183,8 @@ fn a_value_the_language_refuses_is_a_diagnostic_in_the_set_text() {
         "--out",
         &dir.display().to_string(),
     ]);
-    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    // The mistake is in a flag's value: a command-line error (exit 2), like every flag's.
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     let stderr = text(&out.stderr);
     assert!(stderr.contains("--set swivel.amplitude (value 2)"), "{stderr}");
     assert!(stderr.contains("2 cm"), "the excerpt shows the value: {stderr}");

@@ -9,6 +9,7 @@ pub mod controller;
 pub mod equipment;
 pub mod eval;
 pub mod fields;
+pub mod flags;
 pub mod routine;
 pub mod scope;
 pub mod stdlib;

@@ -7,12 +7,13 @@
 //! after Ctrl-C (the outputs are written for the best candidate so far).
 
 use super::args::CalibrateArgs;
+use super::failure::{Code, Failure, Outcome};
 use super::progress::progress_bar;
-use super::render::render_text;
-use super::{Output, exit, interrupt};
+use super::{Output, interrupt};
 use crate::calibrate::error::CalibrateError;
 use crate::calibrate::{self, Options, Progress};
 use crate::check::calibration::read_calibration;
+use crate::check::flags::attempt;
 use crate::check::scope::Workspace;
 use crate::diag::has_errors;
 use crate::pipeline;
@@ -32,21 +33,19 @@ impl Progress for Bar {
     }
 }
 
-pub fn run(args: &CalibrateArgs, output: Output) -> i32 {
+pub fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
     // Caught from the start: Ctrl-C while checking still ends in exit 130.
     let interrupt = interrupt::catch();
     let file = &args.file;
     let mut ws = Workspace::new();
-    let checked = match pipeline::check_file(&mut ws, file) {
-        Ok(checked) => checked,
-        Err(err) => {
-            eprintln!("error: cannot read `{}`: {err}", file.display());
-            return exit::USER;
-        }
-    };
+    let checked = pipeline::check_file(&mut ws, file)
+        .map_err(|err| Failure::user(format!("cannot read `{}`: {err}", file.display())))?;
     if has_errors(&ws.diagnostics) {
-        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
-        return exit::USER;
+        return Err(Failure::diagnostics(
+            Code::User,
+            &ws.sources,
+            std::mem::take(&mut ws.diagnostics),
+        ));
     }
     let names: Vec<String> = ws.modules[checked.module]
         .definitions
@@ -54,20 +53,14 @@ pub fn run(args: &CalibrateArgs, output: Output) -> i32 {
         .filter(|d| d.kind.name == "calibration")
         .map(|d| d.name.name.clone())
         .collect();
-    let name = match super::load::choose(&names, args.calibration.as_deref(), "calibration", file) {
-        Ok(name) => name.to_owned(),
-        Err(message) => {
-            eprintln!("error: {message}");
-            return exit::USAGE;
-        }
-    };
-    let Some(mut calibration) = ws
-        .resolve_item(checked.module, &name)
-        .and_then(|node| read_calibration(&mut ws, &node))
-    else {
-        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
-        return exit::USER;
-    };
+    let name = super::load::choose(&names, args.calibration.as_deref(), "calibration", file)
+        .map_err(Failure::usage)?
+        .to_owned();
+    let mut calibration = attempt(&mut ws, |ws| {
+        let node = ws.resolve_item(checked.module, &name)?;
+        read_calibration(ws, &node)
+    })
+    .map_err(|diags| Failure::diagnostics(Code::User, &ws.sources, diags))?;
     if let Some(trials) = args.trials {
         calibration.trials = trials;
     }
@@ -97,20 +90,10 @@ pub fn run(args: &CalibrateArgs, output: Output) -> i32 {
         },
     );
     bar.0.finish_and_clear();
-    let outcome = match result {
-        Ok(outcome) => outcome,
-        Err(CalibrateError::Refused(diag)) => {
-            eprint!(
-                "{}",
-                render_text(&ws.sources, std::slice::from_ref(&*diag), output.color)
-            );
-            return exit::USER;
-        }
-        Err(err) => {
-            eprintln!("error: {err}");
-            return exit::USER;
-        }
-    };
+    let outcome = result.map_err(|err| match err {
+        CalibrateError::Refused(diag) => Failure::diagnostics(Code::User, &ws.sources, vec![*diag]),
+        err => Failure::user(err.to_string()),
+    })?;
     if outcome.replaced_journal {
         eprintln!(
             "note: `{}` held a journal; this run started a new one (`--resume` continues a journal)",
@@ -131,16 +114,15 @@ pub fn run(args: &CalibrateArgs, output: Output) -> i32 {
         .collect();
     eprintln!("wrote {}", written.join(", "));
     if !outcome.complete || interrupt.load(Ordering::Relaxed) {
-        eprintln!(
-            "interrupted: {} candidates are in `{}`; `shovel calibrate {} --resume{}` continues",
+        return Err(Failure::interrupted(format!(
+            "{} candidates are in `{}`; `shovel calibrate {} --resume{}` continues",
             outcome.candidates,
             out.display(),
             file.display(),
             args.out
                 .as_ref()
                 .map_or(String::new(), |d| format!(" --out {}", d.display()))
-        );
-        return exit::INTERRUPTED;
+        )));
     }
-    exit::OK
+    Ok(())
 }

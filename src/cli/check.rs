@@ -1,8 +1,9 @@
 //! `shovel check PATH... [--format text|json]`: parse, check and preflight every routine.
 
-use super::args::CheckFormat;
+use super::Output;
+use super::args::{CheckArgs, CheckFormat};
+use super::failure::{Code, Failure, Outcome};
 use super::render::{render_text, to_json};
-use super::{Output, exit};
 use crate::check::scope::Workspace;
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
@@ -10,14 +11,10 @@ use crate::robot::preflight::HOME;
 use serde_json::json;
 use std::path::PathBuf;
 
-pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
-    let files = match pipeline::collect_scripts(paths) {
-        Ok(files) => files,
-        Err(err) => {
-            eprintln!("error: cannot read {}: {err}", describe(paths));
-            return exit::USER;
-        }
-    };
+pub fn run(args: &CheckArgs, output: Output) -> Outcome {
+    let paths = &args.paths;
+    let files = pipeline::collect_scripts(paths)
+        .map_err(|err| Failure::user(format!("cannot read {}: {err}", describe(paths))))?;
     let mut ws = Workspace::new();
     let mut routine_count = 0;
     let mut test_count = 0;
@@ -49,7 +46,7 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
         .iter()
         .filter(|d| d.severity == Severity::Warning)
         .count();
-    match format {
+    match args.format {
         CheckFormat::Text => {
             eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
             for err in &io_errors {
@@ -78,7 +75,11 @@ pub fn run(paths: &[PathBuf], format: CheckFormat, output: Output) -> i32 {
             println!("{report}");
         }
     }
-    if errors > 0 { exit::USER } else { exit::OK }
+    if errors > 0 {
+        Err(Failure::printed(Code::User))
+    } else {
+        Ok(())
+    }
 }
 
 /// Diagnostics in file and position order, each once (a test item's routine reports its

@@ -2,7 +2,7 @@
 //! flag the loop polls each tick (it stops the arm and finalises the recording, then exits
 //! 130); a second one, should anything hang, exits at once.
 
-use super::exit;
+use super::failure::Code;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -12,7 +12,7 @@ pub fn catch() -> Arc<AtomicBool> {
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
         let registered = signal_hook::flag::register_conditional_shutdown(
             signal,
-            exit::INTERRUPTED,
+            Code::Interrupted as i32,
             Arc::clone(&interrupt),
         )
         .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));

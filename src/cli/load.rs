@@ -1,14 +1,20 @@
-//! Shared by the commands that run one routine (`plan`, `sim`, `run`): read and check the file,
-//! pick the routine (`--routine`, or the file's only one), and resolve names given on the
-//! command line (`--controller`, `--terrain`) in the file's scope, then the stdlib's.
+//! Shared by the commands that run one routine (`plan`, `sim`, `run`, `sweep`): read and check
+//! the file, pick the routine (`--routine`, or the file's only one), and resolve the items named
+//! on the command line (`--controller`, `--terrain`) through the checker's entry point for flags
+//! ([`crate::check::flags`]), in the file's scope, then the stdlib's.
 
+use super::Output;
+use super::failure::{Code, Failure};
 use super::render::render_text;
-use super::{Output, exit};
+use crate::check::flags;
 use crate::check::scope::Workspace;
-use crate::check::tree::Node;
-use crate::diag::{Diagnostic, has_errors, suggest};
+use crate::diag::{Diagnostic, Severity, has_errors, suggest};
 use crate::pipeline;
-use crate::routine::Routine;
+use crate::robot::preflight::HOME;
+use crate::routine::{Controller, Routine};
+use crate::source::SourceMap;
+use crate::terrain::spec::Terrain;
+use crate::trajectory::Trajectory;
 use std::path::Path;
 
 /// A checked file and the routine chosen from it.
@@ -18,77 +24,72 @@ pub struct Loaded {
     pub routine: Routine,
 }
 
-/// Reads, checks and selects; on failure the diagnostics are printed and the exit code returned.
-pub fn routine(file: &Path, wanted: Option<&str>, output: Output) -> Result<Loaded, i32> {
+/// Reads, checks and selects.
+pub fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failure> {
     let mut ws = Workspace::new();
-    let checked = match pipeline::check_file(&mut ws, file) {
-        Ok(checked) => checked,
-        Err(err) => {
-            eprintln!("error: cannot read `{}`: {err}", file.display());
-            return Err(exit::USER);
-        }
-    };
+    let checked = pipeline::check_file(&mut ws, file)
+        .map_err(|err| Failure::user(format!("cannot read `{}`: {err}", file.display())))?;
     if has_errors(&ws.diagnostics) {
-        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
-        return Err(exit::USER);
+        let diagnostics = std::mem::take(&mut ws.diagnostics);
+        return Err(Failure::diagnostics(Code::User, &ws.sources, diagnostics));
     }
     let names = crate::check::routine_names(&ws, checked.module);
-    match select(&checked.routines, &names, wanted, file) {
-        Ok(selected) => {
-            let routine = selected.clone();
-            Ok(Loaded {
-                ws,
-                module: checked.module,
-                routine,
-            })
-        }
-        Err(message) => {
-            eprintln!("error: {message}");
-            Err(exit::USAGE)
-        }
-    }
+    let routine = select(&checked.routines, &names, wanted, file)
+        .map_err(Failure::usage)?
+        .clone();
+    Ok(Loaded {
+        ws,
+        module: checked.module,
+        routine,
+    })
 }
 
 impl Loaded {
-    /// An item of `kind` named (or written as an override) on the command line, read by `read`.
-    /// Problems are printed with the flag as their origin.
-    pub fn named<T>(
-        &mut self,
-        flag: &str,
-        text: &str,
-        kind: &str,
-        output: Output,
-        read: impl FnOnce(&Node, &mut Vec<Diagnostic>) -> Option<T>,
-    ) -> Result<T, i32> {
-        let before = self.ws.diagnostics.len();
-        let value = self.ws.eval_text_in(self.module, flag, text).and_then(|node| {
-            let is_kind =
-                matches!(&node.kind, crate::check::tree::NodeKind::Item { kind: k, .. } if &**k == kind);
-            if !is_kind {
-                self.ws.diagnostics.push(
-                    Diagnostic::error(
-                        node.span,
-                        format!("`{flag}` needs a {kind}, and `{text}` is not one"),
-                    )
-                    .with_label(format!("not a {kind}")),
-                );
-                return None;
-            }
-            let mut diags = Vec::new();
-            let value = read(&node, &mut diags);
-            self.ws.diagnostics.append(&mut diags);
-            value
-        });
-        match value {
-            Some(value) if !has_errors(&self.ws.diagnostics[before..]) => Ok(value),
-            _ => {
-                eprint!(
-                    "{}",
-                    render_text(&self.ws.sources, &self.ws.diagnostics[before..], output.color)
-                );
-                Err(exit::USER)
-            }
+    /// `--terrain TEXT` (`flag` names it in messages: `--terrain (value 2)` in a list).
+    pub fn terrain(&mut self, flag: &str, text: &str) -> Result<Terrain, Failure> {
+        flags::terrain(&mut self.ws, Some(self.module), flag, text)
+            .map_err(|diags| flag_failure(&self.ws.sources, diags, flag, text, "terrain"))
+    }
+
+    /// `--controller TEXT`.
+    pub fn controller(&mut self, text: &str) -> Result<Controller, Failure> {
+        flags::controller(&mut self.ws, Some(self.module), text)
+            .map_err(|diags| flag_failure(&self.ws.sources, diags, "--controller", text, "controller"))
+    }
+
+    /// The routine compiled; preflight's refusal, if any, printed as a warning (`plan` and `plot`
+    /// show a motion preflight refuses: seeing it is how one finds out why).
+    pub fn compile_showing_preflight(&self, output: Output) -> Result<Trajectory, Failure> {
+        let trajectory = pipeline::compile_routine(&self.routine)
+            .map_err(|diag| Failure::diagnostics(Code::User, &self.ws.sources, vec![diag]))?;
+        if let Err(diag) = pipeline::preflight_routine(&self.routine, trajectory.clone(), &HOME) {
+            let warning = Diagnostic {
+                severity: Severity::Warning,
+                ..diag
+            };
+            eprint!("{}", render_text(&self.ws.sources, &[warning], output.color));
         }
+        Ok(trajectory)
+    }
+
+    /// The routine's file as the checker read it (not a second read of the file).
+    pub fn source_text(&self) -> String {
+        self.ws.sources.get(self.routine.span.file).text.clone()
+    }
+}
+
+/// A flag that does not resolve or check: the command line is wrong (exit 2).
+pub fn flag_failure(
+    sources: &SourceMap,
+    diagnostics: Vec<Diagnostic>,
+    flag: &str,
+    text: &str,
+    kind: &str,
+) -> Failure {
+    if diagnostics.is_empty() {
+        Failure::usage(format!("`{flag} {text}` is not a {kind}"))
+    } else {
+        Failure::diagnostics(Code::Usage, sources, diagnostics)
     }
 }
 

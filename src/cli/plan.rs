@@ -1,60 +1,27 @@
 //! `shovel plan FILE [--routine R] [--format csv|json] [-o OUT]`: the sampled trajectory of
 //! one routine. Compiles without refusing on preflight, but prints its findings as warnings.
 
-use super::args::PlanFormat;
-use super::render::render_text;
-use super::{Output, exit, load};
-use crate::diag::{Diagnostic, Severity};
-use crate::pipeline;
-use crate::robot::preflight::HOME;
+use super::args::{PlanArgs, PlanFormat};
+use super::failure::{Failure, Outcome};
+use super::{Output, load};
 use crate::trajectory::Trajectory;
 use std::io::Write;
-use std::path::Path;
 
-pub fn run(
-    file: &Path,
-    routine: Option<&str>,
-    format: PlanFormat,
-    out: Option<&Path>,
-    output: Output,
-) -> i32 {
-    let loaded = match load::routine(file, routine, output) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
-    let (ws, selected) = (&loaded.ws, &loaded.routine);
-    let trajectory = match pipeline::compile_routine(selected) {
-        Ok(trajectory) => trajectory,
-        Err(diag) => {
-            eprint!("{}", render_text(&ws.sources, &[diag], output.color));
-            return exit::USER;
-        }
-    };
-    if let Err(diag) = pipeline::preflight_routine(selected, trajectory.clone(), &HOME) {
-        let warning = Diagnostic {
-            severity: Severity::Warning,
-            ..diag
-        };
-        eprint!("{}", render_text(&ws.sources, &[warning], output.color));
-    }
-    let text = match format {
+pub fn run(args: &PlanArgs, output: Output) -> Outcome {
+    let loaded = load::routine(&args.file, args.routine.as_deref())?;
+    let trajectory = loaded.compile_showing_preflight(output)?;
+    let text = match args.format {
         PlanFormat::Csv => to_csv(&trajectory),
         PlanFormat::Json => to_json(&trajectory),
     };
-    let written = match out {
+    let written = match args.output.as_deref() {
         Some(path) => std::fs::write(path, text).map_err(|e| (path.display().to_string(), e)),
         None => std::io::stdout()
             .lock()
             .write_all(text.as_bytes())
             .map_err(|e| ("standard output".to_string(), e)),
     };
-    match written {
-        Ok(()) => exit::OK,
-        Err((target, err)) => {
-            eprintln!("error: cannot write the plan to {target}: {err}");
-            exit::USER
-        }
-    }
+    written.map_err(|(target, err)| Failure::user(format!("cannot write the plan to {target}: {err}")))
 }
 
 /// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of `shovel plan`: every number at full round-trip

@@ -3,55 +3,39 @@
 //! magic), then its extension. Like `plan`, a routine is drawn even when preflight refuses it
 //! (its findings are printed as warnings): seeing the motion is how one finds out why.
 
-use super::render::render_text;
-use super::{Output, exit, load};
-use crate::diag::{Diagnostic, Severity};
-use crate::pipeline;
+use super::args::PlotArgs;
+use super::failure::{Failure, Outcome};
+use super::{Output, load};
 use crate::plot::{self, Input, PlotError};
-use crate::robot::preflight::HOME;
 use std::path::Path;
 
-pub fn run(file: &Path, routine: Option<&str>, out: &Path, output: Output) -> i32 {
+pub fn run(args: &PlotArgs, output: Output) -> Outcome {
+    let (file, routine) = (args.file.as_path(), args.routine.as_deref());
     let svg = match plot::input_kind(file) {
         Ok(Input::Recording) => {
             if routine.is_some() {
-                eprintln!(
-                    "error: `--routine` picks a routine of a `.dig` file; the recording `{}` holds one run",
+                return Err(Failure::usage(format!(
+                    "`--routine` picks a routine of a `.dig` file; the recording `{}` holds one run",
                     file.display()
-                );
-                return exit::USAGE;
+                )));
             }
             plot::recording_svg(file)
         }
-        Ok(Input::Script) => match routine_svg(file, routine, output) {
-            Ok(result) => result,
-            Err(code) => return code,
-        },
+        Ok(Input::Script) => routine_svg(file, routine, output)?,
         Err(err) => Err(err),
     };
-    match svg.and_then(|svg| plot::write(out, &svg)) {
-        Ok(()) => exit::OK,
-        Err(err) => {
-            eprintln!("error: {err}");
-            exit::USER
-        }
-    }
+    svg.and_then(|svg| plot::write(&args.output, &svg))
+        .map_err(|err| Failure::user(err.to_string()))
 }
 
-/// Checks and compiles the routine, printing diagnostics (`Err` is the exit code), and draws it.
-fn routine_svg(file: &Path, routine: Option<&str>, output: Output) -> Result<Result<String, PlotError>, i32> {
-    let loaded = load::routine(file, routine, output)?;
-    let (ws, selected) = (&loaded.ws, &loaded.routine);
-    let trajectory = pipeline::compile_routine(selected).map_err(|diag| {
-        eprint!("{}", render_text(&ws.sources, &[diag], output.color));
-        exit::USER
-    })?;
-    if let Err(diag) = pipeline::preflight_routine(selected, trajectory.clone(), &HOME) {
-        let warning = Diagnostic {
-            severity: Severity::Warning,
-            ..diag
-        };
-        eprint!("{}", render_text(&ws.sources, &[warning], output.color));
-    }
+/// Checks and compiles the routine, printing preflight's findings as warnings, and draws it.
+fn routine_svg(
+    file: &Path,
+    routine: Option<&str>,
+    output: Output,
+) -> Result<Result<String, PlotError>, Failure> {
+    let loaded = load::routine(file, routine)?;
+    let trajectory = loaded.compile_showing_preflight(output)?;
+    let selected = &loaded.routine;
     Ok(plot::routine_svg(selected, &trajectory))
 }

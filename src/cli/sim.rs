@@ -4,59 +4,31 @@
 //! is a result (exit 0); a joint limit or a guard trip in simulation is a user error (exit 1);
 //! Ctrl-C stops the trial, finalises the recording and exits 130.
 
-use super::render::render_text;
-use super::{Output, exit, interrupt, load, table};
-use crate::check::{controller::read_controller, terrain::read_terrain};
+use super::args::SimArgs;
+use super::failure::{Code, Failure, Outcome};
+use super::{interrupt, load, table};
 use crate::pipeline;
 use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
 use crate::run::simulate::{Pace, simulate_trial};
-use std::path::Path;
 
-pub struct Request<'a> {
-    pub file: &'a Path,
-    pub routine: Option<&'a str>,
-    pub terrain: &'a str,
-    pub controller: Option<&'a str>,
-    pub trials: u32,
-    pub seed: u64,
-    pub record: Option<&'a Path>,
-    pub json: bool,
-    pub realtime: bool,
-}
-
-pub fn run(request: &Request<'_>, output: Output) -> i32 {
-    let mut loaded = match load::routine(request.file, request.routine, output) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
-    let terrain = match loaded.named("--terrain", request.terrain, "terrain", output, read_terrain) {
-        Ok(terrain) => terrain,
-        Err(code) => return code,
-    };
-    if let Some(text) = request.controller {
-        match loaded.named("--controller", text, "controller", output, read_controller) {
-            Ok(controller) => loaded.routine.controller = controller,
-            Err(code) => return code,
-        }
+pub fn run(request: &SimArgs) -> Outcome {
+    let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let terrain = loaded.terrain("--terrain", &request.terrain)?;
+    if let Some(text) = &request.controller {
+        loaded.routine.controller = loaded.controller(text)?;
     }
     let routine = &loaded.routine;
-    let planned = match pipeline::compile_and_preflight(routine, &HOME) {
-        Ok(planned) => planned,
-        Err(diag) => {
-            eprint!("{}", render_text(&loaded.ws.sources, &[diag], output.color));
-            return exit::USER;
-        }
-    };
+    let planned = pipeline::compile_and_preflight(routine, &HOME)
+        .map_err(|diag| Failure::diagnostics(Code::User, &loaded.ws.sources, vec![diag]))?;
     let interrupt = interrupt::catch();
-    let mut recorder = match request.record {
+    let mut recorder = match &request.record {
         Some(path) => {
             let info = RunInfo {
                 routine: routine.name.clone(),
-                // The text the checker read (not a second read of the file).
-                source: loaded.ws.sources.get(routine.span.file).text.clone(),
+                source: loaded.source_text(),
                 controller: format!("{:?}", routine.controller),
                 terrain: format!("{terrain:?}"),
                 seed: request.seed,
@@ -65,18 +37,12 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
                     torque: routine.cell.limits.torque,
                 }),
             };
-            match Recorder::create(path, &info) {
-                Ok(recorder) => Some(recorder),
-                Err(err) => {
-                    eprintln!("error: {err}");
-                    return exit::USER;
-                }
-            }
+            Some(Recorder::create(path, &info).map_err(|err| Failure::user(err.to_string()))?)
         }
         None => None,
     };
     let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
-    let mut code = exit::OK;
+    let mut failure: Option<Failure> = None;
     let mut unsettled: Vec<f64> = Vec::new();
     for k in 0..u64::from(request.trials) {
         let seed = request.seed.wrapping_add(k);
@@ -89,8 +55,7 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
         let trial = match simulate_trial(routine, &planned, &terrain, seed, pace, record, &interrupt) {
             Ok(trial) => trial,
             Err(err) => {
-                eprintln!("error: {err}");
-                code = exit::USER;
+                failure = Some(Failure::user(err.to_string()));
                 break;
             }
         };
@@ -111,28 +76,32 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
                 unsettled.push(offset);
             }
             Ending::Guard { .. } | Ending::Failed { .. } => {
-                eprintln!(
-                    "error: trial {k} (seed {seed}): {}",
+                failure = Some(Failure::user(format!(
+                    "trial {k} (seed {seed}): {}",
                     describe(&trial.outcome.ending)
-                );
-                code = exit::USER;
+                )));
             }
-            Ending::Interrupted { .. } => code = exit::INTERRUPTED,
+            Ending::Interrupted { .. } => {
+                failure = Some(Failure::interrupted(
+                    "the simulated arm was stopped; the recording is complete",
+                ));
+            }
             _ => {}
         }
         trials.push(trial.metrics);
-        if code != exit::OK {
+        if failure.is_some() {
             break;
         }
     }
-    if let Some(recorder) = recorder {
-        match recorder.finish() {
-            Ok(_) => {}
-            Err(err) => {
-                eprintln!("error: {err}");
-                code = code.max(exit::USER);
-            }
-        }
+    if let Some(recorder) = recorder
+        && let Err(err) = recorder.finish()
+    {
+        // The run's own failure says more; a recording that could not be finished is one too.
+        let written = Failure::user(err.to_string());
+        failure = Some(match failure {
+            Some(first) => first.with_note(format!("error: {err}")),
+            None => written,
+        });
     }
     if !unsettled.is_empty() {
         let worst = unsettled.iter().copied().fold(0.0, f64::max);
@@ -143,16 +112,13 @@ pub fn run(request: &Request<'_>, output: Output) -> i32 {
             worst * 1000.0
         );
     }
-    if code == exit::INTERRUPTED {
-        eprintln!("interrupted: the simulated arm was stopped; the recording is complete");
-    }
     if !request.json && !trials.is_empty() {
         print!(
             "{}",
             table::metrics(&trials, &format!("from seed {}", request.seed))
         );
     }
-    code
+    failure.map_or(Ok(()), Err)
 }
 
 fn describe(ending: &Ending) -> String {

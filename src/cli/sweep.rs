@@ -1,73 +1,60 @@
 //! `shovel sweep FILE --routine R --set KEY=V1,V2,... [--set ...] [--baseline B] [--terrain
 //! T1,T2] [--controller C] [--trials N] [--seed S] [--out DIR] [--shard K/N]` and `shovel sweep
 //! merge DIR... [--out DIR]`: the edge of [`crate::sweep`] — read the script and the
-//! flags, report checker errors (exit 1) and preflight refusals (recorded, the sweep goes on),
-//! show a progress bar, write `results.csv`, `sweep.json` and `volume.svg`. Exit 0 when every job
-//! ran (P-stops and refused settings are results), 1 when a trial could not run or a file could
-//! not be written, 130 on Ctrl-C after writing what finished.
+//! flags, report checker errors (exit 1 in the script, 2 in a flag) and preflight refusals
+//! (recorded, the sweep goes on), show a progress bar, write `results.csv`, `sweep.json` and
+//! `volume.svg`. Exit 0 when every job ran (P-stops and refused settings are results), 1 when a
+//! trial could not run or a file could not be written, 130 on Ctrl-C after writing what finished.
 
 use super::args::{SweepArgs, SweepCommand};
+use super::failure::{Code, Failure, Outcome};
+use super::load::flag_failure;
 use super::progress::progress_bar;
 use super::render::render_text;
-use super::{Output, exit, interrupt, load};
-use crate::check::{self, controller::read_controller, terrain::read_terrain};
-use crate::diag::{has_errors, suggest};
+use super::{Output, interrupt, load};
+use crate::check::{self, flags};
+use crate::diag::suggest;
 use crate::sweep::jobs::{Plan, Shard};
 use crate::sweep::manifest::{AxisRecord, Manifest, fnv64};
 use crate::sweep::merge::{Part, merge};
-use crate::sweep::results::{self, Outcome, Table};
+use crate::sweep::results::{self, Outcome as JobOutcome, Table};
 use crate::sweep::runner::{self, Run};
 use crate::sweep::{self, FIGURE_FILE, figure, grid, settings, svg};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
-pub fn run(args: &SweepArgs, output: Output) -> i32 {
+pub fn run(args: &SweepArgs, output: Output) -> Outcome {
     match &args.command {
         Some(SweepCommand::Merge { dirs, out }) => run_merge(dirs, out.as_deref()),
         None => run_sweep(args, output),
     }
 }
 
-fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
+fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
     // Caught from the start: Ctrl-C while checking still ends in a written (empty) result.
     let interrupt = interrupt::catch();
     let Some(file) = args.file.as_deref() else {
-        eprintln!("error: `shovel sweep` needs a script");
-        return exit::USAGE;
+        return Err(Failure::usage("`shovel sweep` needs a script"));
     };
-    let axes = match grid::parse_axes(&args.set) {
-        Ok(axes) => axes,
-        Err(err) => {
-            eprintln!("error: {err}");
-            return exit::USAGE;
-        }
-    };
-    let mut loaded = match load::routine(file, args.routine.as_deref(), output) {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
+    let axes = grid::parse_axes(&args.set).map_err(|err| Failure::usage(err.to_string()))?;
+    let mut loaded = load::routine(file, args.routine.as_deref())?;
     let routine_name = loaded.routine.name.clone();
     let baseline_name = args.baseline.clone().unwrap_or_else(|| routine_name.clone());
     let names = check::routine_names(&loaded.ws, loaded.module);
     if !names.contains(&baseline_name) {
         let hint = suggest(&baseline_name, names.iter().map(String::as_str))
             .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
-        eprintln!(
-            "error: `--baseline {baseline_name}`: `{}` has no routine `{baseline_name}`{hint}",
+        return Err(Failure::usage(format!(
+            "`--baseline {baseline_name}`: `{}` has no routine `{baseline_name}`{hint}",
             file.display()
-        );
-        return exit::USAGE;
+        )));
     }
     let controller = match &args.controller {
-        Some(text) => {
-            let read = |node: &check::tree::Node, diags: &mut Vec<_>| {
-                read_controller(node, diags).map(|_| node.clone())
-            };
-            match loaded.named("--controller", text, "controller", output, read) {
-                Ok(node) => Some(node),
-                Err(code) => return code,
-            }
-        }
+        Some(text) => Some(
+            flags::controller_tree(&mut loaded.ws, Some(loaded.module), text).map_err(|diags| {
+                flag_failure(&loaded.ws.sources, diags, "--controller", text, "controller")
+            })?,
+        ),
         None => None,
     };
     let terrain_texts: Vec<String> = grid::split_top_level(&args.terrain)
@@ -77,29 +64,21 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
     let mut terrains = Vec::with_capacity(terrain_texts.len());
     for (i, text) in terrain_texts.iter().enumerate() {
         let origin = grid::origin("--terrain", i, terrain_texts.len());
-        match loaded.named(&origin, text, "terrain", output, read_terrain) {
-            Ok(terrain) => terrains.push(terrain),
-            Err(code) => return code,
-        }
+        terrains.push(loaded.terrain(&origin, text)?);
     }
     let ws = &mut loaded.ws;
     let module = loaded.module;
-    let (Some(swept), Some(baseline)) = (
-        check::routine_tree(ws, module, &routine_name),
-        check::routine_tree(ws, module, &baseline_name),
-    ) else {
-        eprint!("{}", render_text(&ws.sources, &ws.diagnostics, output.color));
-        return exit::USER;
-    };
-    let before = ws.diagnostics.len();
-    let built = settings::build(ws, module, &swept, &baseline, controller.as_ref(), &axes);
-    let new = &ws.diagnostics[before..];
-    if !new.is_empty() {
-        eprint!("{}", render_text(&ws.sources, new, output.color));
-    }
-    let Some(settings) = built.filter(|_| !has_errors(new)) else {
-        return exit::USER;
-    };
+    let (swept, baseline) = flags::attempt(ws, |ws| {
+        let swept = check::routine_tree(ws, module, &routine_name);
+        let baseline = check::routine_tree(ws, module, &baseline_name);
+        swept.zip(baseline)
+    })
+    .map_err(|diags| Failure::diagnostics(Code::User, &ws.sources, diags))?;
+    // The settings are the routine with the `--set` values in: what does not check is in a flag.
+    let settings = flags::attempt(ws, |ws| {
+        settings::build(ws, module, &swept, &baseline, controller.as_ref(), &axes)
+    })
+    .map_err(|diags| Failure::diagnostics(Code::Usage, &ws.sources, diags))?;
     let source = ws.sources.get(loaded.routine.span.file).text.clone();
 
     let prepared = runner::prepare(settings);
@@ -128,10 +107,8 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
             format!("sweep-{routine_name}-{}-of-{}", shard.index, shard.count)
         })
     });
-    if let Err(err) = std::fs::create_dir_all(&dir) {
-        eprintln!("error: cannot create `{}`: {err}", dir.display());
-        return exit::USER;
-    }
+    std::fs::create_dir_all(&dir)
+        .map_err(|err| Failure::user(format!("cannot create `{}`: {err}", dir.display())))?;
     let mut manifest = Manifest {
         shovel: env!("CARGO_PKG_VERSION").to_owned(),
         file: file.display().to_string(),
@@ -173,11 +150,11 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
     let interrupted = interrupt.load(Ordering::Relaxed);
     manifest.complete = done.len() == todo;
 
-    let mut code = exit::OK;
+    let mut failed_jobs = 0usize;
     for (job, outcome) in &done {
         let problem = match outcome {
-            Outcome::Error(message) => Some(message.clone()),
-            Outcome::Ran(m) if matches!(m.ending, "guard" | "failed") => {
+            JobOutcome::Error(message) => Some(message.clone()),
+            JobOutcome::Ran(m) if matches!(m.ending, "guard" | "failed") => {
                 Some(format!("the trial ended in `{}`", m.ending))
             }
             _ => None,
@@ -190,24 +167,27 @@ fn run_sweep(args: &SweepArgs, output: Output) -> i32 {
                 terrain_texts[job.terrain],
                 job.seed(args.seed)
             );
-            code = exit::USER;
+            failed_jobs += 1;
         }
     }
     let table = sweep::table(&axes, &prepared, &terrain_texts, args.seed, &done);
     let written = write_results(&dir, &manifest, &table, shard == Shard::WHOLE);
-    if let Err(message) = written {
-        eprintln!("error: {message}");
-        code = exit::USER;
-    }
     if interrupted {
-        eprintln!(
-            "interrupted: {} of {todo} trials finished and are written to `{}`",
+        let failure = Failure::interrupted(format!(
+            "{} of {todo} trials finished and are written to `{}`",
             done.len(),
             dir.display()
-        );
-        return exit::INTERRUPTED;
+        ));
+        return Err(match written {
+            Err(message) => failure.with_note(format!("error: {message}")),
+            Ok(()) => failure,
+        });
     }
-    code
+    written.map_err(Failure::user)?;
+    if failed_jobs > 0 {
+        return Err(Failure::printed(Code::User));
+    }
+    Ok(())
 }
 
 /// Writes the CSV, the manifest and (for a whole sweep) the figure; prints the summary.
@@ -246,7 +226,7 @@ fn build_figure(manifest: &Manifest, table: &Table, csv: &Path) -> Result<figure
     ))
 }
 
-fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> i32 {
+fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> Outcome {
     let mut parts = Vec::with_capacity(dirs.len());
     for dir in dirs {
         let part = Manifest::read(dir)
@@ -259,34 +239,14 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> i32 {
                     table,
                 })
             });
-        match part {
-            Ok(part) => parts.push(part),
-            Err(message) => {
-                eprintln!("error: {message}");
-                return exit::USER;
-            }
-        }
+        parts.push(part.map_err(Failure::user)?);
     }
-    let (manifest, table) = match merge(&parts) {
-        Ok(merged) => merged,
-        Err(err) => {
-            eprintln!("error: cannot merge: {err}");
-            return exit::USER;
-        }
-    };
+    let (manifest, table) = merge(&parts).map_err(|err| Failure::user(format!("cannot merge: {err}")))?;
     let dir = out.map_or_else(
         || PathBuf::from(format!("sweep-{}", manifest.routine)),
         Path::to_path_buf,
     );
-    if let Err(err) = std::fs::create_dir_all(&dir) {
-        eprintln!("error: cannot create `{}`: {err}", dir.display());
-        return exit::USER;
-    }
-    match write_results(&dir, &manifest, &table, true) {
-        Ok(()) => exit::OK,
-        Err(message) => {
-            eprintln!("error: {message}");
-            exit::USER
-        }
-    }
+    std::fs::create_dir_all(&dir)
+        .map_err(|err| Failure::user(format!("cannot create `{}`: {err}", dir.display())))?;
+    write_results(&dir, &manifest, &table, true).map_err(Failure::user)
 }

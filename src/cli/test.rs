@@ -4,8 +4,10 @@
 //! not check, a test fails, or no test was found (a CI job that runs nothing should not pass);
 //! 130 on Ctrl-C.
 
+use super::args::TestArgs;
+use super::failure::{Code, Failure, Outcome};
 use super::render::render_text;
-use super::{Output, exit, interrupt};
+use super::{Output, interrupt};
 use crate::check::scope::Workspace;
 use crate::diag::has_errors;
 use crate::pipeline;
@@ -13,19 +15,13 @@ use crate::script_test::junit::{self, Reported};
 use crate::script_test::run::{Problem, TestRun, run_all};
 use crate::script_test::{TestSpec, Verdict};
 use crate::source::SourceMap;
-use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
+pub fn run(args: &TestArgs, _output: Output) -> Outcome {
     let started = Instant::now();
-    let files = match pipeline::collect_scripts(paths) {
-        Ok(files) => files,
-        Err(err) => {
-            eprintln!("error: cannot read the paths given: {err}");
-            return exit::USER;
-        }
-    };
+    let files = pipeline::collect_scripts(&args.paths)
+        .map_err(|err| Failure::user(format!("cannot read the paths given: {err}")))?;
     let mut ws = Workspace::new();
     let mut tests: Vec<(String, TestSpec)> = Vec::new();
     for path in &files {
@@ -34,26 +30,21 @@ pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
                 let file = path.display().to_string();
                 tests.extend(checked.tests.into_iter().map(|t| (file.clone(), t)));
             }
-            Err(err) => {
-                eprintln!("error: cannot read `{}`: {err}", path.display());
-                return exit::USER;
-            }
+            Err(err) => return Err(Failure::user(format!("cannot read `{}`: {err}", path.display()))),
         }
     }
     if has_errors(&ws.diagnostics) {
         let taken = std::mem::take(&mut ws.diagnostics);
         let diagnostics = super::check::sorted(&ws, taken);
-        eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
-        eprintln!("error: the scripts do not check; no test was run");
-        return exit::USER;
+        return Err(Failure::diagnostics(Code::User, &ws.sources, diagnostics)
+            .with_note("error: the scripts do not check; no test was run"));
     }
     if tests.is_empty() {
-        eprintln!(
-            "error: no `test` items in {} file{}",
+        return Err(Failure::user(format!(
+            "no `test` items in {} file{}",
             files.len(),
             if files.len() == 1 { "" } else { "s" }
-        );
-        return exit::USER;
+        )));
     }
     let interrupt = interrupt::catch();
     let specs: Vec<&TestSpec> = tests.iter().map(|(_, t)| t).collect();
@@ -77,22 +68,23 @@ pub fn run(paths: &[PathBuf], junit_out: Option<&Path>, output: Output) -> i32 {
         plural(trials),
         started.elapsed().as_secs_f64()
     );
-    let mut code = if failed > 0 { exit::USER } else { exit::OK };
-    if let Some(out) = junit_out {
+    let mut failure = (failed > 0).then(|| Failure::printed(Code::User));
+    if let Some(out) = &args.junit {
         let written = junit::report(&reported)
             .to_string()
             .map_err(|e| e.to_string())
             .and_then(|xml| std::fs::write(out, xml).map_err(|e| e.to_string()));
         if let Err(err) = written {
-            eprintln!("error: cannot write the JUnit report `{}`: {err}", out.display());
-            code = exit::USER;
+            failure = Some(Failure::user(format!(
+                "cannot write the JUnit report `{}`: {err}",
+                out.display()
+            )));
         }
     }
     if interrupt.load(Ordering::Relaxed) {
-        eprintln!("interrupted: the tests still running were stopped");
-        return exit::INTERRUPTED;
+        return Err(Failure::interrupted("the tests still running were stopped"));
     }
-    code
+    failure.map_or(Ok(()), Err)
 }
 
 fn report(sources: &SourceMap, file: &str, spec: &TestSpec, run: &TestRun) -> Reported {

@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 
 use super::ast::*;
-use super::tests::{SPEC_EXAMPLE, shape, sx};
+use super::tests::{LANGUAGE_EXAMPLE, shape, sx};
 use super::{expr_to_string, parse_expr, parse_file, parse_value};
 use crate::source::FileId;
 use crate::source::Span;
@@ -138,8 +138,8 @@ fn token_soup() -> impl Strategy<Value = String> {
 
 /// The full example with a few bytes replaced: near-valid input, where recovery does its work.
 fn mutated_example() -> impl Strategy<Value = String> {
-    prop::collection::vec((0..SPEC_EXAMPLE.len(), prop::sample::select(TOKENS)), 1..6).prop_map(|edits| {
-        let mut text = SPEC_EXAMPLE.to_string();
+    prop::collection::vec((0..LANGUAGE_EXAMPLE.len(), prop::sample::select(TOKENS)), 1..6).prop_map(|edits| {
+        let mut text = LANGUAGE_EXAMPLE.to_string();
         for (at, token) in edits {
             let mut at = at.min(text.len());
             while !text.is_char_boundary(at) {

@@ -116,7 +116,7 @@ fn expr_of(value: &Value) -> String {
     }
 }
 
-pub(super) const SPEC_EXAMPLE: &str = r#"
+pub(super) const LANGUAGE_EXAMPLE: &str = r#"
 use std::controllers::raic_paper;      // `std::` = the stdlib embedded in the binary
 use "primitives/wiggle.rhai" as wiggle; // a path: relative to this file; a Rhai primitive, §4.6
 
@@ -160,7 +160,7 @@ test slate_best_holds {
 
 #[test]
 fn spec_example_parses_into_the_expected_shape() {
-    let file = clean(SPEC_EXAMPLE);
+    let file = clean(LANGUAGE_EXAMPLE);
     assert_eq!(file.items.len(), 8);
     let Item::Use(raic) = &file.items[0] else {
         panic!("{:?}", file.items[0])
@@ -678,7 +678,7 @@ fn a_long_file_parses_cleanly() {
     let mut text = String::new();
     let mut copy = 0;
     while text.lines().count() < 5000 {
-        text.push_str(&SPEC_EXAMPLE.replace("slate_", &format!("slate{copy}_")));
+        text.push_str(&LANGUAGE_EXAMPLE.replace("slate_", &format!("slate{copy}_")));
         copy += 1;
     }
     let (file, diagnostics) = parse_file(F, &text);
