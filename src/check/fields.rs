@@ -1,12 +1,51 @@
 //! Reading typed values out of a value tree: each read names the field, the dimension it
 //! expects and its valid range, and reports a missing field, a wrong dimension, a value out of
-//! range or an unknown field (with a "did you mean") as a diagnostic at the right span.
+//! range or an unknown field (with a "did you mean") as a diagnostic at the right span. Because
+//! every read states its field, these reads are also the language's schema: [`record_schema`]
+//! collects them, and the field reference in `docs/` is generated from what it collects
+//! ([`super::reference`]), so the reference says what the checker does.
 
 use super::tree::{Map, Node, NodeKind};
 use crate::diag::{Diagnostic, suggest};
 use crate::source::Span;
 use crate::units::{Dim, Quantity};
 use nalgebra::{Vector2, Vector3};
+use std::cell::RefCell;
+
+/// One field as a read asked for it: the block (`owner`, as messages name it), the key, and what
+/// it takes (`a length, above 0 m`).
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct FieldSchema {
+    pub owner: String,
+    pub key: String,
+    pub takes: String,
+    /// May be left out (or `off`) without an error.
+    pub optional: bool,
+}
+
+thread_local! {
+    static SCHEMA: RefCell<Option<Vec<FieldSchema>>> = const { RefCell::new(None) };
+}
+
+/// Runs `read` and returns, beside its result, every field the reads in it asked for (on this
+/// thread), in the order asked.
+pub fn record_schema<T>(read: impl FnOnce() -> T) -> (T, Vec<FieldSchema>) {
+    let outer = SCHEMA.with(|s| s.borrow_mut().replace(Vec::new()));
+    let value = read();
+    let fields = SCHEMA
+        .with(|s| std::mem::replace(&mut *s.borrow_mut(), outer))
+        .unwrap_or_default();
+    (value, fields)
+}
+
+fn bounds_text(dim: Dim, bounds: &[Bound]) -> String {
+    let mut text = dim.describe();
+    for bound in bounds {
+        text.push_str(", ");
+        text.push_str(&bound.describe(dim));
+    }
+    text
+}
 
 /// A bound of a valid range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,6 +103,22 @@ impl<'a> Fields<'a> {
         self.map.get(key)
     }
 
+    /// Notes the field for [`record_schema`] (the first description of a key wins).
+    fn note(&self, key: &str, takes: impl FnOnce() -> String, optional: bool) {
+        SCHEMA.with(|s| {
+            if let Some(fields) = s.borrow_mut().as_mut()
+                && !fields.iter().any(|f| f.owner == self.owner && f.key == key)
+            {
+                fields.push(FieldSchema {
+                    owner: self.owner.clone(),
+                    key: key.to_owned(),
+                    takes: takes(),
+                    optional,
+                });
+            }
+        });
+    }
+
     pub fn key_span(&self, key: &str) -> Option<Span> {
         self.map.entry(key).map(|e| e.key_span)
     }
@@ -83,6 +138,7 @@ impl<'a> Fields<'a> {
         bounds: &[Bound],
         diags: &mut Vec<Diagnostic>,
     ) -> Option<f64> {
+        self.note(key, || bounds_text(dim, bounds), false);
         let Some(node) = self.node(key) else {
             self.missing(key, &dim.describe(), diags);
             return None;
@@ -98,6 +154,18 @@ impl<'a> Fields<'a> {
         bounds: &[Bound],
         diags: &mut Vec<Diagnostic>,
     ) -> Option<f64> {
+        self.note(
+            key,
+            || {
+                let text = bounds_text(Dim::ANGULAR_RATE, bounds);
+                text.replacen(
+                    "an angular rate",
+                    "a frequency (rad/s is ω, Hz is cycles per second)",
+                    1,
+                )
+            },
+            false,
+        );
         let Some(node) = self.node(key) else {
             self.missing(key, "a frequency in rad/s or Hz", diags);
             return None;
@@ -131,6 +199,7 @@ impl<'a> Fields<'a> {
         key: &'a str,
         diags: &mut Vec<Diagnostic>,
     ) -> Option<Option<(&'a Map, Span)>> {
+        self.note(key, || "a block `{ ... }`, or `off`".into(), true);
         if self.map.get(key).is_none() || is_off(self.map.get(key)) {
             self.used.push(key);
             return Some(None);
@@ -146,6 +215,7 @@ impl<'a> Fields<'a> {
         bounds: &[Bound],
         diags: &mut Vec<Diagnostic>,
     ) -> Option<Option<f64>> {
+        self.note(key, || format!("{}, or `off`", bounds_text(dim, bounds)), true);
         if self.map.get(key).is_none() || is_off(self.map.get(key)) {
             self.used.push(key);
             return Some(None);
@@ -167,6 +237,7 @@ impl<'a> Fields<'a> {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
+        self.note(key, || format!("one of {} (default the first)", listed()), true);
         let Some(node) = self.node(key) else {
             return options.first().copied();
         };
@@ -226,6 +297,7 @@ impl<'a> Fields<'a> {
         (len, shape, example): (usize, &str, &str),
         diags: &mut Vec<Diagnostic>,
     ) -> Option<Vec<f64>> {
+        self.note(key, || format!("{shape}, each {}", dim.describe()), false);
         let Some(node) = self.node(key) else {
             self.missing(key, &format!("{shape} in {}", dim.si_unit()), diags);
             return None;
@@ -266,6 +338,7 @@ impl<'a> Fields<'a> {
 
     /// A required nested block (or named item) and its span.
     pub fn block(&mut self, key: &'a str, diags: &mut Vec<Diagnostic>) -> Option<(&'a Map, Span)> {
+        self.note(key, || "a block `{ ... }`".into(), false);
         let Some(node) = self.node(key) else {
             self.missing(key, "a block `{ ... }`", diags);
             return None;
@@ -285,6 +358,10 @@ impl<'a> Fields<'a> {
 
     /// Every field that no read asked for is an error (with a suggestion among `known`).
     pub fn finish(self, diags: &mut Vec<Diagnostic>) {
+        // Fields read directly through `node` (names of items, custom shapes): schema without a type.
+        for key in &self.used {
+            self.note(key, || "see below".into(), true);
+        }
         for entry in &self.map.entries {
             if self.used.contains(&&*entry.key) {
                 continue;

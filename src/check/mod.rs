@@ -10,6 +10,7 @@ pub mod equipment;
 pub mod eval;
 pub mod fields;
 pub mod flags;
+pub mod reference;
 pub mod routine;
 pub mod scope;
 pub mod stdlib;

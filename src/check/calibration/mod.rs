@@ -175,7 +175,9 @@ fn read_cell(
     );
     // `None`: not given (a prediction); `Some(None)`: given with errors.
     let measured: Option<Option<Measured>> = match f.optional_block("measured", diags) {
-        Some(Some((m, span))) => Some(trials.and_then(|n| read_measured(name, m, span, n as u32, diags))),
+        Some(Some((m, span))) => {
+            Some(trials.and_then(|n| read_measured((name, calibration), m, span, n as u32, diags)))
+        }
         Some(None) => None,
         None => Some(None),
     };
@@ -222,13 +224,17 @@ fn optional<'a>(
 }
 
 fn read_measured(
-    cell: &str,
+    (cell, calibration): (&str, &str),
     map: &Map,
     span: Span,
     trials: u32,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Measured> {
-    let mut f = Fields::new(format!("`measured` of cell `{cell}`"), map, span);
+    let mut f = Fields::new(
+        format!("`measured` of cell `{cell}` of calibration `{calibration}`"),
+        map,
+        span,
+    );
     let pstop_rate = optional(&mut f, "pstop_rate", Dim::NONE, RATIO, diags);
     let completion = optional(&mut f, "completion", Dim::NONE, RATIO, diags);
     let volume = optional(&mut f, "volume", Dim::VOLUME, NON_NEGATIVE, diags);
