@@ -6,7 +6,7 @@
 //! codes. The calibrations are tiny (short routines, two trials, a few generations of four), so
 //! the file runs in seconds in a debug build.
 
-mod support;
+use crate::support;
 
 use serde_json::Value;
 use shovel::check::scope::Workspace;

@@ -9,7 +9,7 @@
 //! extra diagnostics — and the rendered report is kept as an insta snapshot, so any change to
 //! what a technician sees shows up in review.
 
-mod support;
+use crate::support;
 
 use shovel::cli::render::render_text;
 use shovel::diag::Severity;

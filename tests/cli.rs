@@ -1,7 +1,7 @@
 //! The command line as scripts and CI use it: exit codes, the plan CSV contract,
 //! machine-readable diagnostics.
 
-mod support;
+use crate::support;
 
 use std::process::{Command, Output};
 

@@ -3,7 +3,7 @@
 //! connects to `shovel emulate`'s RTDE port and reads what a UR5e at rest at the start joints
 //! reports. Skipped without `SHOVEL_PYTHON`, unless `SHOVEL_REQUIRE_PEERS` says peers must run.
 
-mod support;
+use crate::support;
 
 use shovel::emulate::Emulator;
 use shovel::robot::preflight::HOME;

@@ -1,7 +1,7 @@
 //! The whole script library, the stdlib and the README's examples check cleanly: every routine
 //! parses, checks, compiles and passes preflight — what CI promises before a robot moves.
 
-mod support;
+use crate::support;
 
 use shovel::cli::render::render_text;
 use shovel::pipeline::collect_scripts;

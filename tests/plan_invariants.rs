@@ -3,7 +3,7 @@
 //! with the penetration attitude and ends h above p with the closing pitch, samples are exactly
 //! 2 ms apart, and every routine of the library keeps the phase order.
 
-mod support;
+use crate::support;
 
 use shovel::geometry::rotation_ypr;
 use shovel::trajectory::{DT, Phase};

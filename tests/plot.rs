@@ -2,7 +2,7 @@
 //! recording's traces, read back from the SVG as XML; and the clear errors for a missing file,
 //! a file that is neither a script nor a recording, and an MCAP file that is not a shovel run.
 
-mod support;
+use crate::support;
 
 use support::{shovel, text};
 

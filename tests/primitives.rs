@@ -4,7 +4,7 @@
 //! diagnostic at the script's line. Trajectories are kept short (a 10 cm drag): the scripts run
 //! at compile time, and a debug build runs them several times slower than a release build.
 
-mod support;
+use crate::support;
 
 use shovel::check::{self, scope::Workspace, tree::set_path};
 use shovel::cli::render::render_text;

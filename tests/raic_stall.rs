@@ -18,7 +18,7 @@ use shovel::run::progress::Progress;
 use shovel::terrain::TerrainModel;
 use shovel::trajectory::Phase;
 
-mod support;
+use crate::support;
 
 fn ablation(name: &str) -> (Routine, Planned) {
     let routine = support::routine(&support::repo().join("scripts/paper/ablation.dig"), name);

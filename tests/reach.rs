@@ -3,7 +3,7 @@
 //! the box — from every entry point with x ∈ [0.55, 0.70] m, y ∈ [−0.2, 0.2] m on the surface
 //! and every heading in [150°, 210°], with and without the ablation's primitives.
 
-mod support;
+use crate::support;
 
 use shovel::cli::render::render_text;
 

@@ -15,13 +15,8 @@ use std::path::{Path, PathBuf};
 
 const TICKS: u64 = 1000;
 
-#[path = "support/counting.rs"]
-mod counting;
+use crate::support::counting;
 use counting::allocations;
-
-/// Counts heap allocations, to check that `Recorder::tick` makes none.
-#[global_allocator]
-static ALLOCATOR: counting::Counting = counting::Counting;
 
 /// A file in the temp dir, unique per test and process; removed when dropped.
 struct TempFile(PathBuf);

@@ -6,7 +6,7 @@
 //! a routine preflight refuses, bad settings — ends with the right exit code, a stopped arm and
 //! a complete recording (or, when refused, no motion and no recording).
 
-mod support;
+use crate::support;
 
 use support::text;
 

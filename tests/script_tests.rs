@@ -3,7 +3,7 @@
 //! diagnostic; the exit code is 1 on any failure; `--junit` writes a report a CI system reads;
 //! trials are the seeds `seed + k`, so a test measures what `shovel sim` measures.
 
-mod support;
+use crate::support;
 
 use support::{shovel, text};
 

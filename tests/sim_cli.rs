@@ -3,7 +3,7 @@
 //! official Python reader, determinism message for message, and a complete recording after
 //! Ctrl-C.
 
-mod support;
+use crate::support;
 
 use support::{shovel, text};
 

@@ -5,7 +5,7 @@
 //! shards that do not belong together, and Ctrl-C writing what finished. The routine is short
 //! and the trials few, so the whole file runs in seconds in a debug build.
 
-mod support;
+use crate::support;
 
 use support::{shovel, text};
 

@@ -8,12 +8,8 @@ use shovel::terrain::TerrainModel;
 use shovel::terrain::spec::{Bedrock, Fibres, Material, Rock, Terrain};
 use std::f64::consts::PI;
 
-#[path = "support/counting.rs"]
-mod counting;
-mod support;
-
-#[global_allocator]
-static ALLOCATOR: counting::Counting = counting::Counting;
+use crate::support;
+use crate::support::counting;
 
 #[test]
 fn step_does_not_allocate() {

@@ -2,7 +2,7 @@
 //! parallel tests don't disturb each other) watches the control law alone, the terrain step, and
 //! the whole simulated loop on a real routine and terrain.
 
-mod support;
+use crate::support;
 
 use nalgebra::Vector6;
 use shovel::backend::sim::SimBackend;
@@ -12,12 +12,8 @@ use shovel::terrain::TerrainModel;
 use shovel::terrain::spec::Terrain;
 use std::sync::atomic::AtomicBool;
 
-#[path = "support/counting.rs"]
-mod counting;
+use crate::support::counting;
 use counting::allocations_during;
-
-#[global_allocator]
-static ALLOCATOR: counting::Counting = counting::Counting;
 
 fn stdlib_terrain(name: &str) -> Terrain {
     shovel::check::terrain::stdlib_terrain(name).expect("stdlib terrain")

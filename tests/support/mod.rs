@@ -1,6 +1,7 @@
 //! Shared helpers for the integration tests: check a script the way `shovel check` does and
 //! collect its diagnostics; run the `shovel` binary from the repository root; scratch paths.
-#![allow(dead_code)]
+
+pub mod counting;
 
 use shovel::check::scope::Workspace;
 use shovel::diag::Diagnostic;
