@@ -173,6 +173,7 @@ fn record_ticks_10000(bencher: divan::Bencher) {
                 plan: sample.pose,
                 attractor: sample.pose,
                 tool: sample.pose,
+                measured: sample.pose,
                 wrench: Vector6::new(-20.0, 1.0, -8.0, 0.1, 1.2, 0.0),
                 feedforward: [1.0; 6],
                 feedback: [0.8; 6],

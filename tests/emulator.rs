@@ -271,11 +271,18 @@ fn a_second_client_reads_while_inputs_stay_owned_by_the_first() {
     let reply = second.setup_outputs_with_trailing_comma(125.0, &["timestamp", "actual_q"]);
     assert!(matches!(reply, Reply::SetupOutputs { recipe: 1, .. }));
     second.start();
-    let a = double(&second.data(&outputs), 0);
-    let b = double(&second.data(&outputs), 0);
+    // One package per 8 ms window of controller time (a streamer woken late by a busy machine
+    // sends the window's package a cycle or two into it, never a second one in the same window).
+    let windows: Vec<f64> = (0..6)
+        .map(|_| (double(&second.data(&outputs), 0) / 0.008 + 1e-9).floor())
+        .collect();
     assert!(
-        ((b - a) / 0.008 - ((b - a) / 0.008).round()).abs() < 1e-6 && b > a,
-        "125 Hz: {a} → {b}"
+        windows.windows(2).all(|w| w[1] > w[0]),
+        "125 Hz: one package per 8 ms window, got windows {windows:?}"
+    );
+    assert!(
+        windows[5] - windows[0] <= 7.0,
+        "at 125 Hz (62.5 Hz would span 10 windows): {windows:?}"
     );
 
     // The first client vanishes without a pause; its inputs become free.

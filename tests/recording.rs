@@ -81,6 +81,7 @@ fn tick(k: u64) -> TickRecord {
         plan,
         attractor: plan,
         tool,
+        measured: tool,
         wrench: Vector6::new(f, 0.5 * f, -f, 0.1 * f, 0.0, 0.01),
         feedforward: [1.0, 1.0, 0.5, 1.0, 1.0, 1.0],
         feedback: [1.0, 0.75, 1.0, 1.0, 1.0, 0.0],
@@ -217,7 +218,7 @@ fn a_run_reads_back_with_counts_times_schemas_and_indexes() {
         .unwrap_or_else(|e| panic!("{e}"))
         .expect("a summary section");
     let stats = summary.stats.as_ref().expect("statistics");
-    assert_eq!(stats.message_count, 8 * TICKS + 4);
+    assert_eq!(stats.message_count, Channel::PER_TICK.len() as u64 * TICKS + 4);
     assert_eq!(
         (stats.message_start_time, stats.message_end_time),
         (0, (TICKS - 1) * 2_000_000)
@@ -283,7 +284,10 @@ fn a_recorder_dropped_without_finish_still_leaves_a_complete_file() {
     let summary = mcap::Summary::read(&bytes)
         .unwrap_or_else(|e| panic!("{e}"))
         .expect("a summary section");
-    assert_eq!(summary.stats.expect("statistics").message_count, 8 * 300 + 1);
+    assert_eq!(
+        summary.stats.expect("statistics").message_count,
+        Channel::PER_TICK.len() as u64 * 300 + 1
+    );
     assert_eq!(per_channel(&bytes)["/joints"].len(), 300);
 }
 
@@ -304,7 +308,10 @@ fn a_panicking_loop_still_leaves_a_complete_file() {
     let summary = mcap::Summary::read(&bytes)
         .unwrap_or_else(|e| panic!("{e}"))
         .expect("a summary section");
-    assert_eq!(summary.stats.expect("statistics").message_count, 8 * 100);
+    assert_eq!(
+        summary.stats.expect("statistics").message_count,
+        Channel::PER_TICK.len() as u64 * 100
+    );
 }
 
 #[test]

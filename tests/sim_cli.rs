@@ -218,6 +218,7 @@ fn a_recording_has_every_channel_once_per_tick_and_reads_back() {
         "/plan",
         "/attractor",
         "/tool",
+        "/measured",
         "/tf",
         "/wrench",
         "/gains",

@@ -4,9 +4,9 @@
 //! | code | meaning |
 //! |---|---|
 //! | 0 | done (a simulated P-stop is a result) |
-//! | 1 | the files are wrong or the run failed: a script or settings file that does not check, preflight refused, a test failed, a file could not be read or written, a simulated trial ended on the guard or a joint limit |
-//! | 2 | the command line is wrong: a malformed flag, or a flag naming or writing something that does not resolve or check (`--routine`, `--terrain`, `--controller`, `--set`, `--baseline`, `--calibration`) |
-//! | 3 | the robot or its link ended the run (P-stop, E-stop, lost link, refused command) |
+//! | 1 | the files are wrong or the run failed: a script or settings file that does not check, preflight refused, a test failed, a file could not be read or written, a simulated trial ended on the guard or an unreachable pose (a joint driven past a limit is a simulated P-stop: a result) |
+//! | 2 | the command line is wrong: clap's own errors, a malformed flag, or a flag naming or writing something that does not resolve or check (`--routine`, `--terrain`, `--controller`, `--set`, `--baseline`, `--calibration`) |
+//! | 3 | the robot or its link ended the run (P-stop, E-stop, lost link, refused command), or the virtual UR5e could not start |
 //! | 130 | interrupted (Ctrl-C, SIGTERM), after stopping the arm and finalising the recording |
 
 use super::Output;

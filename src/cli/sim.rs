@@ -1,7 +1,8 @@
 //! `shovel sim FILE [--routine R] [--terrain T] [--controller C] [--trials N] [--seed S]
 //! [--record OUT.mcap] [--json]`: preflight as in `check`, then N trials on the
 //! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial. A P-stop
-//! is a result (exit 0); a joint limit or a guard trip in simulation is a user error (exit 1);
+//! is a result (exit 0), and so is a joint the simulated safety system stops; a guard trip or an
+//! unreachable pose in simulation is a user error (exit 1);
 //! Ctrl-C stops the trial, finalises the recording and exits 130.
 
 use super::args::SimArgs;

@@ -65,8 +65,8 @@ pub(crate) fn validate(routine: &Routine) -> Result<(), CompileError> {
         "scoop.close",
         close,
         "rad",
-        "between −π/2 and π/2",
-        close.abs() < FRAC_PI_2,
+        "between −π/2 and π/2 (−90° and 90°), inclusive",
+        close.abs() <= FRAC_PI_2,
     )?;
     finite("scoop.lift", routine.scoop.lift, "m")?;
     positive("scoop.rate", routine.scoop.rate, "rad/s")?;
@@ -117,6 +117,25 @@ mod tests {
         assert!(validate(&routine).is_err());
         let mut routine = paper_routine();
         routine.penetrate.attack = PI;
+        assert!(validate(&routine).is_err());
+    }
+
+    /// The checker takes `close` in [−90°, 90°], ends included; so does the compiler, and the
+    /// closed scoop then points straight up or down.
+    #[test]
+    fn close_accepts_the_checkers_range_ends_included() {
+        for close in [FRAC_PI_2, -FRAC_PI_2] {
+            let mut routine = paper_routine();
+            routine.scoop.close = close;
+            routine.scoop.lift = 0.25;
+            assert_eq!(validate(&routine), Ok(()));
+            let trajectory = crate::compile::compile(&routine).expect("compiles");
+            let last = trajectory.samples.last().expect("samples").pose;
+            let axis = last.rotation * nalgebra::Vector3::x();
+            assert!((axis.z - close.sin()).abs() < 1e-9, "x̂ at {close} rad: {axis}");
+        }
+        let mut routine = paper_routine();
+        routine.scoop.close = FRAC_PI_2 + 1e-9;
         assert!(validate(&routine).is_err());
     }
 }

@@ -91,3 +91,86 @@ impl Guard {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lab_guard() -> Guard {
+        Guard {
+            max_speed: 1.0,
+            max_rate: std::f64::consts::TAU,
+            floor_z: -0.3,
+        }
+    }
+
+    fn at(x: f64, z: f64, yaw: f64) -> Pose {
+        crate::geometry::pose(nalgebra::Vector3::new(x, 0.0, z), yaw, 0.0, 0.0)
+    }
+
+    /// Each bound holds up to and at its value and trips beyond it; a non-finite pose trips
+    /// whichever part is not finite.
+    #[test]
+    fn the_guard_passes_steps_up_to_its_bounds_and_refuses_beyond() {
+        let guard = lab_guard();
+        let start = at(0.0, -0.2, 0.0);
+        let dt = 0.002;
+        assert_eq!(
+            guard.check(&start, &at(0.002, -0.2, 0.0), dt),
+            Ok(()),
+            "exactly 1 m/s"
+        );
+        assert!(matches!(
+            guard.check(&start, &at(0.0021, -0.2, 0.0), dt),
+            Err(Trip::Speed { speed, .. }) if (speed - 1.05).abs() < 1e-9
+        ));
+        let turn = std::f64::consts::TAU * dt;
+        assert_eq!(guard.check(&start, &at(0.0, -0.2, 0.99 * turn), dt), Ok(()));
+        assert!(matches!(
+            guard.check(&start, &at(0.0, -0.2, 1.01 * turn), dt),
+            Err(Trip::Rate { rate, .. }) if (rate - 1.01 * std::f64::consts::TAU).abs() < 1e-6
+        ));
+        let low = at(0.0, -0.3, 0.0);
+        assert_eq!(guard.check(&low, &low, dt), Ok(()), "on the floor itself");
+        let below = at(0.0, -0.3001, 0.0);
+        assert!(matches!(guard.check(&below, &below, dt), Err(Trip::Floor { .. })));
+        let mut nan_position = start;
+        nan_position.translation.vector.x = f64::NAN;
+        assert_eq!(guard.check(&start, &nan_position, dt), Err(Trip::NotFinite));
+        let nan_rotation = Pose::from_parts(
+            start.translation,
+            nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(f64::NAN, 0.0, 0.0, 0.0)),
+        );
+        assert_eq!(guard.check(&start, &nan_rotation, dt), Err(Trip::NotFinite));
+    }
+
+    /// Each refusal says what it measured and the bound it broke, in SI units.
+    #[test]
+    fn a_trip_names_the_quantity_and_both_values() {
+        let speed = Trip::Speed {
+            speed: 1.25,
+            limit: 1.0,
+        }
+        .to_string();
+        assert!(
+            speed.contains("tool speed of 1.250 m/s") && speed.contains("1.000 m/s"),
+            "{speed}"
+        );
+        let rate = Trip::Rate {
+            rate: 7.0,
+            limit: std::f64::consts::TAU,
+        }
+        .to_string();
+        assert!(rate.contains("attitude rate of 7.000 rad/s"), "{rate}");
+        let floor = Trip::Floor {
+            z: -0.35,
+            floor: -0.3,
+        }
+        .to_string();
+        assert!(
+            floor.contains("z = -0.350 m") && floor.contains("-0.300 m"),
+            "{floor}"
+        );
+        assert!(Trip::NotFinite.to_string().contains("non-finite"));
+    }
+}

@@ -181,6 +181,45 @@ pub(crate) mod tests {
     use crate::geometry::pose;
     use nalgebra::Vector3;
 
+    /// At zero load the commanded motion is timed and labelled like the plan — sample k at
+    /// t = k·DT with the plan's phase, the last phase through the settle — and ends on the first
+    /// sample after the plan that has arrived, before the settle timeout. A soft spring
+    /// (50 N/m, ζ ≈ 1) lags the plan, so the tool has to settle after it.
+    #[test]
+    fn the_motion_commanded_at_zero_load_follows_the_plan_and_ends_on_arrival() {
+        let mut routine = paper_routine();
+        routine.controller.stiffness.linear = 50.0;
+        routine.controller.damping.linear = 14.0;
+        let trajectory = compile(&routine).expect("compiles");
+        let control = Control::new(&routine.controller, &routine.cell);
+        let commanded = commanded_at_zero_load(&control, &trajectory).expect("no trip at zero load");
+        let plan = &trajectory.samples;
+        let last = plan.len() - 1;
+        assert!(
+            commanded.len() > plan.len(),
+            "the tool lags the plan and settles after it"
+        );
+        assert!(commanded.len() < plan.len() + (SETTLE_TIMEOUT / DT) as usize / 2);
+        for (k, sample) in commanded.iter().enumerate() {
+            assert!(
+                (sample.t - k as f64 * DT).abs() < 1e-12,
+                "sample {k} at {}",
+                sample.t
+            );
+            assert_eq!(sample.phase, plan[k.min(last)].phase, "sample {k}");
+        }
+        assert_eq!(commanded[0].pose, plan[0].pose);
+        let final_pose = plan[last].pose;
+        let end = commanded.len() - 1;
+        assert!(arrived(&commanded[end].pose, &final_pose));
+        assert!(
+            commanded[last..end]
+                .iter()
+                .all(|s| !arrived(&s.pose, &final_pose)),
+            "it stops at the first arrival after the plan, not later"
+        );
+    }
+
     /// "Arrived" is within 2 mm and 1° of the final pose, each on its own.
     #[test]
     fn arrived_means_within_2_mm_and_1_degree() {

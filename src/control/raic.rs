@@ -161,6 +161,33 @@ mod tests {
         );
     }
 
+    /// Cutoffs and bands are fractions of F_max on the three force axes and of T_max on the three
+    /// torque axes: the paper's 25 % / 50 % of 60 N and 10 N·m.
+    #[test]
+    fn deadbands_scale_with_the_force_limit_on_force_axes_and_the_torque_limit_on_torque_axes() {
+        let band = Band {
+            cutoff: 0.25,
+            band: 0.5,
+        };
+        let scaled = Deadband::scaled(&band, 60.0, 10.0);
+        assert_eq!(scaled.cutoff, Vector6::new(15.0, 15.0, 15.0, 2.5, 2.5, 2.5));
+        assert_eq!(scaled.width, Vector6::new(30.0, 30.0, 30.0, 5.0, 5.0, 5.0));
+    }
+
+    /// A zero band is a step at the cutoff: 1 up to and at c, 0 beyond.
+    #[test]
+    fn a_zero_band_is_a_step_at_the_cutoff() {
+        let step = Deadband {
+            cutoff: Vector6::repeat(15.0),
+            width: Vector6::zeros(),
+        };
+        let gain = |f: f64| step.gain(&Vector6::repeat(f));
+        assert_eq!(gain(0.0), Vector6::repeat(1.0));
+        assert_eq!(gain(15.0), Vector6::repeat(1.0), "at the cutoff itself");
+        assert_eq!(gain(15.001), Vector6::zeros());
+        assert_eq!(gain(-40.0), Vector6::zeros());
+    }
+
     #[test]
     fn at_zero_load_the_attractor_moves_with_the_plan() {
         let tuning = RaicTuning::of(&paper(ControllerKind::Raic));

@@ -9,8 +9,12 @@ pub enum Channel {
     Plan,
     /// T_att(t), `foxglove.PoseInFrame` in frame `base`.
     Attractor,
-    /// T(t), the controller pose, `foxglove.PoseInFrame` in frame `base`.
+    /// T(t), the controller pose (what is commanded), `foxglove.PoseInFrame` in frame `base`.
     Tool,
+    /// The tool pose the arm reports: the simulated arm's, or the forward kinematics of the
+    /// robot's `actual_q` (`foxglove.PoseInFrame`, frame `base`). It leaves T(t) where the arm
+    /// lags or stops.
+    Measured,
     /// T(t) again as the `base` → `tool` transform (`foxglove.FrameTransform`), for the 3D panel.
     Tf,
     /// The wrench f used by tick t (`shovel.Wrench`, N and N·m, world axes, at the TCP).
@@ -28,13 +32,14 @@ pub enum Channel {
 }
 
 impl Channel {
-    pub const COUNT: usize = 10;
+    pub const COUNT: usize = 11;
 
     /// Every channel, in registration order.
     pub const ALL: [Channel; Channel::COUNT] = [
         Channel::Plan,
         Channel::Attractor,
         Channel::Tool,
+        Channel::Measured,
         Channel::Tf,
         Channel::Wrench,
         Channel::Gains,
@@ -45,10 +50,11 @@ impl Channel {
     ];
 
     /// The channels that carry exactly one message per tick, in the order a tick writes them.
-    pub const PER_TICK: [Channel; 8] = [
+    pub const PER_TICK: [Channel; 9] = [
         Channel::Plan,
         Channel::Attractor,
         Channel::Tool,
+        Channel::Measured,
         Channel::Tf,
         Channel::Wrench,
         Channel::Gains,
@@ -61,6 +67,7 @@ impl Channel {
             Channel::Plan => "/plan",
             Channel::Attractor => "/attractor",
             Channel::Tool => "/tool",
+            Channel::Measured => "/measured",
             Channel::Tf => "/tf",
             Channel::Wrench => "/wrench",
             Channel::Gains => "/gains",
@@ -74,7 +81,7 @@ impl Channel {
     /// The schema name (the `title` of its JSON Schema).
     pub fn schema(self) -> &'static str {
         match self {
-            Channel::Plan | Channel::Attractor | Channel::Tool => "foxglove.PoseInFrame",
+            Channel::Plan | Channel::Attractor | Channel::Tool | Channel::Measured => "foxglove.PoseInFrame",
             Channel::Tf => "foxglove.FrameTransform",
             Channel::Wrench => "shovel.Wrench",
             Channel::Gains => "shovel.Gains",

@@ -7,7 +7,7 @@
 //!
 //! | channel | schema | per |
 //! |---|---|---|
-//! | `/plan`, `/attractor`, `/tool` | `foxglove.PoseInFrame` (frame `base`) | tick |
+//! | `/plan`, `/attractor`, `/tool`, `/measured` | `foxglove.PoseInFrame` (frame `base`) | tick |
 //! | `/tf` | `foxglove.FrameTransform` (`base` → `tool`) | tick |
 //! | `/wrench` | `shovel.Wrench` | tick |
 //! | `/gains` | `shovel.Gains` | tick |
@@ -62,8 +62,11 @@ pub struct TickRecord {
     pub plan: Pose,
     /// T_att(t).
     pub attractor: Pose,
-    /// T(t), the controller pose.
+    /// T(t), the controller pose: what tick t - 1 commanded.
     pub tool: Pose,
+    /// The tool pose the arm reports at the start of tick t (the simulated arm's; on the robot,
+    /// the forward kinematics of `actual_q`).
+    pub measured: Pose,
     /// The f used by tick t, translation first [fx, fy, fz, τx, τy, τz] (N, N·m; world axes, at
     /// the TCP).
     pub wrench: Vector6<f64>,

@@ -184,6 +184,7 @@ impl Sink {
         self.put(Channel::Plan, ns, &PoseInFrame::new(t, &r.plan))?;
         self.put(Channel::Attractor, ns, &PoseInFrame::new(t, &r.attractor))?;
         self.put(Channel::Tool, ns, &PoseInFrame::new(t, &r.tool))?;
+        self.put(Channel::Measured, ns, &PoseInFrame::new(t, &r.measured))?;
         self.put(Channel::Tf, ns, &FrameTransform::tool(t, &r.tool))?;
         self.put(Channel::Wrench, ns, &Wrench::new(t, &r.wrench))?;
         let gains = Gains {

@@ -362,7 +362,8 @@ fn check_cartesian(samples: &[Sample], cell: &Cell) -> Result<(), Failure> {
             problem,
         };
         let edge = sample.pose.translation.vector;
-        if sample.phase != Phase::Lift && !cell.contains_edge(&edge) {
+        // Every phase, lift and settle included: the edge never leaves the footprint.
+        if !cell.contains_edge(&edge) {
             return Err(fail(Problem::OutsideBox {
                 edge,
                 cell: cell.name.clone(),
@@ -481,10 +482,11 @@ mod tests {
         }
     }
 
-    /// The edge stays in the box in every phase that cuts — penetrate, drag and the scoop's
-    /// rotation — and may leave it only on the lift out.
+    /// The edge stays inside the box's footprint in every phase — the lift out (and the settle,
+    /// which carries the last phase) included: above the surface is allowed, beside the box is
+    /// not.
     #[test]
-    fn the_box_holds_in_every_phase_but_the_lift() {
+    fn the_box_holds_in_every_phase() {
         for phase in [Phase::Penetrate, Phase::Drag, Phase::Scoop, Phase::Lift] {
             let samples: Vec<Sample> = line(
                 Vector3::new(0.3, 0.0, -0.17),
@@ -504,7 +506,7 @@ mod tests {
                     ..
                 }) if failed_in == phase
             );
-            assert_eq!(outside, phase != Phase::Lift, "{phase:?}");
+            assert!(outside, "{phase:?}");
         }
     }
 

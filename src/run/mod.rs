@@ -151,7 +151,8 @@ pub fn run<B: Backend>(
                 tick,
                 plan: *plan_now,
                 attractor: control_state.attractor,
-                tool: state.pose,
+                tool: control_state.tool.pose,
+                measured: state.pose,
                 wrench: state.wrench,
                 feedforward: [0.0; 6],
                 feedback: [0.0; 6],
@@ -165,8 +166,13 @@ pub fn run<B: Backend>(
                 Safety::EmergencyStop => Some(Ending::EmergencyStop { tick }),
             };
             if let Some(ending) = halted {
-                // Motion halted; the attractor is no longer updated (D = F = 0).
+                // Motion halts and the attractor is no longer updated; the record shows the gains
+                // this tick computed from its state, on a copy that nothing commands.
                 if let Some(r) = recorder.as_deref_mut() {
+                    let mut probe = control_state;
+                    let out = control.tick(&mut probe, plan_now, plan_next, &state.wrench);
+                    record.feedforward = out.feedforward_gain.into();
+                    record.feedback = out.feedback_gain.into();
                     r.tick(&record);
                 }
                 break 'ticks ending;

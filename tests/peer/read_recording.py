@@ -22,6 +22,7 @@ PER_TICK = {
     "/plan": "foxglove.PoseInFrame",
     "/attractor": "foxglove.PoseInFrame",
     "/tool": "foxglove.PoseInFrame",
+    "/measured": "foxglove.PoseInFrame",
     "/tf": "foxglove.FrameTransform",
     "/wrench": "shovel.Wrench",
     "/gains": "shovel.Gains",
