@@ -76,13 +76,9 @@ fn parse_5000_lines(bencher: divan::Bencher) {
 
 fn paper_routine() -> shovel::routine::Routine {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/obstacles.dig");
-    let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, &path).expect("readable");
-    checked
-        .routines
-        .into_iter()
-        .find(|r| r.name == "rock_run")
-        .expect("rock_run")
+    pipeline::load_routine(&path, Some("rock_run"))
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
 }
 
 /// The compiler's share of `compile_and_preflight_paper_routine`.

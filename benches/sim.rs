@@ -7,11 +7,10 @@
 use nalgebra::Vector6;
 use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
-use shovel::check::scope::Workspace;
 
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
-use shovel::robot::preflight::{HOME, Planned};
+use shovel::robot::preflight::Planned;
 use shovel::routine::Routine;
 use shovel::run::simulate::{Pace, simulate_trial};
 use shovel::terrain::TerrainModel;
@@ -35,15 +34,7 @@ const TERRAINS: [&str; 7] = [
 
 fn ablation(name: &str) -> (Routine, Planned) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/ablation.dig");
-    let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, &path).expect("read ablation.dig");
-    let routine = checked
-        .routines
-        .into_iter()
-        .find(|r| r.name == name)
-        .expect("the ablation routine");
-    let planned = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
-    (routine, planned)
+    pipeline::load_routine(&path, Some(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn terrain(name: &str) -> Terrain {

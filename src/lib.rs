@@ -1,30 +1,48 @@
 //! shovel: excavation routines written as `.dig` scripts, checked, compiled to scoop-tip pose
-//! trajectories, and executed by a 500 Hz adaptive impedance loop.
+//! trajectories, and executed by a 500 Hz adaptive impedance loop on a UR5e or in the simulator.
+//! The reference — the method, the language, every field, the data contracts, the simulator's
+//! model — is in the repository's `docs/`; `src/README.md` maps the folders.
 //!
-//! # Steps
-//! - **parse** ([`parse::parse_file`]): text → syntax tree, with error recovery.
-//! - **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
-//!   structure and ranges → [`routine::Routine`] (plain SI data).
-//! - **compile** ([`compile::compile`]): routine → [`trajectory::Trajectory`], one
-//!   scoop-tip pose per 2 ms period; user primitives ([`primitive`], Rhai in a sandbox) are
-//!   evaluated here, never in the 500 Hz loop.
-//! - **preflight** ([`robot::preflight::preflight`]): IK on one continuous branch, joint and
-//!   speed limits, the workspace box — before anything moves.
+//! # The pipeline
+//! Each stage is a module with its own error type; data flows one way (a test keeps the module
+//! graph free of cycles):
 //!
-//! - **robot link** ([`rtde::RtdeClient`]): the RTDE protocol to the UR controller, a sans-io
-//!   codec ([`rtde::codec`]) under a blocking client.
-//! - **emulator** ([`emulate::Emulator::start`]): a virtual UR5e serving RTDE, the dashboard and
-//!   the script ports, backed by the terrain simulator, so the robot path runs in tests.
-//! - **plot** ([`plot::routine`], [`plot::traces`]): a routine's side and top views and a
-//!   recording's traces, as SVG.
+//! 1. **parse** ([`parse::parse_file`]): text → syntax tree, with error recovery.
+//! 2. **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
+//!    structure and ranges → [`Routine`] (plain SI data); `test` and `calibration` items as
+//!    plain data ([`check::test_spec`], [`check::calibration::spec`]); flags naming items
+//!    ([`check::flags`]).
+//! 3. **compile** ([`compile::compile`]): routine → [`Trajectory`], one scoop-tip pose per 2 ms
+//!    period; user primitives ([`primitive`], Rhai in a sandbox) are tabulated here, never in the
+//!    500 Hz loop.
+//! 4. **preflight** ([`Planned::prove`]): IK on one continuous branch, joint and speed limits,
+//!    the workspace box, on the motion commanded at zero load → [`Planned`], the only value the
+//!    loop runs.
+//! 5. **loop** ([`run::run`]): per tick, the control law ([`control::Control::tick`]: RAIC's
+//!    attractor in [`control::raic`], the impedance step, the guard) over a backend.
+//! 6. **backend** ([`backend::Backend`]): the simulator ([`backend::sim::SimBackend`]: a
+//!    kinematic arm over the terrain model, [`terrain::TerrainModel`]) or a UR5e over RTDE
+//!    ([`backend::ur5e::Ur5eBackend`], [`rtde`]); the virtual UR5e ([`emulate`]) speaks the same
+//!    protocol.
+//! 7. **record** ([`record::Recorder`]): MCAP beside the loop, off the tick path.
 //!
-//! - **sweep** ([`sweep`]): a routine's parameters over a grid of values × terrains × trials,
-//!   in parallel, to a CSV and a Fig. 4-style SVG.
-//! - **script tests** ([`script_test`]): the `test` items of scripts, run in the simulator.
-//! - **calibration** ([`calibrate::run`]): a `calibration` item's free terrain parameters fitted
-//!   to measured outcomes with CMA-ES, resumable from its journal.
+//! Around them: [`sweep`], [`script_test`] and [`calibrate`] run many simulated trials; [`plot`]
+//! draws SVGs; [`cli`] is the command line.
 //!
-//! [`pipeline`] strings the stages together for the CLI ([`cli`]) and the tests.
+//! # The short way in
+//! ```
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use std::sync::atomic::AtomicBool;
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/paper/ablation.dig");
+//! let (routine, planned) = shovel::load_routine(&path, Some("raic_pds"))?;
+//! let terrain = shovel::check::terrain::stdlib_terrain("gravel").expect("a stdlib terrain");
+//! let trial = shovel::run::simulate::simulate_trial(
+//!     &routine, &planned, &terrain, 0, shovel::run::simulate::Pace::Fast, None, &AtomicBool::new(false),
+//! )?;
+//! assert!(trial.metrics.completion > 0.0);
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod backend;
 pub mod calibrate;
@@ -50,3 +68,8 @@ pub mod sweep;
 pub mod terrain;
 pub mod trajectory;
 pub mod units;
+
+pub use pipeline::{LoadError, check_file, compile_and_preflight, load_routine};
+pub use robot::preflight::Planned;
+pub use routine::Routine;
+pub use trajectory::Trajectory;

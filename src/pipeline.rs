@@ -12,6 +12,7 @@ use crate::robot::ur5e::Joints;
 use crate::routine::Routine;
 use crate::trajectory::Trajectory;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
 
 /// One script file and the routines in it that checked cleanly.
 #[derive(Debug)]
@@ -135,4 +136,93 @@ fn preflight_hint(problem: &preflight::Problem) -> String {
 /// simulator and the robot run.
 pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<Planned, Diagnostic> {
     preflight_routine(routine, compile_routine(routine)?, start)
+}
+
+/// Why [`load_routine`] could not hand back a routine ready to run.
+#[derive(Debug, Error)]
+pub enum LoadError {
+    #[error("cannot read `{path}`: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    /// The file does not check, or preflight refuses the routine: one `file:line:col: message`
+    /// line per error.
+    #[error("{0}")]
+    Refused(String),
+    #[error("{0}")]
+    NoRoutine(String),
+}
+
+/// The short way in, for code that runs a script's routine (benches, tests, tools built on the
+/// crate): read and check `path`, pick `routine` (or the file's only one), compile it and
+/// preflight it from [`preflight::HOME`]. Returns the checked routine and its [`Planned`]
+/// trajectory, which the simulator ([`crate::run::simulate::simulate_trial`]) and the robot take.
+pub fn load_routine(path: &Path, routine: Option<&str>) -> Result<(Routine, Planned), LoadError> {
+    let mut ws = Workspace::new();
+    let checked = check_file(&mut ws, path).map_err(|source| LoadError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    // One line per diagnostic, `file:line:col: message`: this is for code, not for a terminal.
+    let refused = |ws: &Workspace, diagnostics: &[Diagnostic]| {
+        let lines: Vec<String> = diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .map(|d| {
+                let source = ws.sources.get(d.span.file);
+                let (line, column) = source.line_col(d.span.start as usize);
+                format!("{}:{line}:{column}: {}", source.name, d.message)
+            })
+            .collect();
+        LoadError::Refused(lines.join("\n"))
+    };
+    if crate::diag::has_errors(&ws.diagnostics) {
+        return Err(refused(&ws, &ws.diagnostics));
+    }
+    let names: Vec<&str> = checked.routines.iter().map(|r| r.name.as_str()).collect();
+    let chosen = match (routine, checked.routines.as_slice()) {
+        (Some(name), routines) => routines.iter().find(|r| r.name == name),
+        (None, [only]) => Some(only),
+        (None, _) => None,
+    }
+    .ok_or_else(|| {
+        LoadError::NoRoutine(format!(
+            "`{}` has no routine {} (it has {names:?})",
+            path.display(),
+            routine.map_or("to pick without a name".to_owned(), |n| format!("`{n}`"))
+        ))
+    })?
+    .clone();
+    let planned = compile_and_preflight(&chosen, &preflight::HOME).map_err(|diag| refused(&ws, &[diag]))?;
+    Ok((chosen, planned))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo(path: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+    }
+
+    /// The facade hands back the named routine with its proved plan, or says why not: a file
+    /// with several routines needs a name, a bad file names file, line and column.
+    #[test]
+    fn load_routine_plans_a_named_routine_or_says_why_not() {
+        let (routine, planned) =
+            load_routine(&repo("scripts/paper/ablation.dig"), Some("raic_pds")).expect("the ablation checks");
+        assert_eq!(routine.name, "raic_pds");
+        assert_eq!(planned.trajectory().routine, "raic_pds");
+        assert!(
+            planned.joints().len() >= planned.trajectory().len(),
+            "a proved joint per commanded sample"
+        );
+        let unnamed = load_routine(&repo("scripts/paper/ablation.dig"), None).expect_err("four routines");
+        assert!(matches!(unnamed, LoadError::NoRoutine(_)), "{unnamed}");
+        let bad = load_routine(&repo("tests/fixtures/check/units.dig"), None).expect_err("does not check");
+        let LoadError::Refused(text) = bad else {
+            panic!("expected diagnostics, got {bad}");
+        };
+        assert!(text.contains("units.dig:3:"), "{text}");
+        let missing = load_routine(&repo("no/such.dig"), None).expect_err("no file");
+        assert!(matches!(missing, LoadError::Read { .. }), "{missing}");
+    }
 }

@@ -12,7 +12,7 @@ use shovel::backend::sim::SimBackend;
 use shovel::backend::{Backend, Safety, State};
 use shovel::control::{Control, ControlState, plan_at};
 use shovel::pipeline;
-use shovel::robot::preflight::{HOME, Planned};
+use shovel::robot::preflight::Planned;
 use shovel::routine::Routine;
 use shovel::run::progress::Progress;
 use shovel::terrain::TerrainModel;
@@ -21,9 +21,8 @@ use shovel::trajectory::Phase;
 use crate::support;
 
 fn ablation(name: &str) -> (Routine, Planned) {
-    let routine = support::routine(&support::repo().join("scripts/paper/ablation.dig"), name);
-    let planned = pipeline::compile_and_preflight(&routine, &HOME).expect("preflight passes");
-    (routine, planned)
+    pipeline::load_routine(&support::repo().join("scripts/paper/ablation.dig"), Some(name))
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// What the run looked like when it stopped.
