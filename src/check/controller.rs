@@ -74,8 +74,8 @@ pub fn read_controller(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Contr
             _ => f.block(key, diags)?,
         };
         let mut g = Fields::new(owner(key), m, span);
-        let cutoff = g.quantity("cutoff", Dim::NONE, PERCENT, diags);
-        let width = g.quantity("band", Dim::NONE, BAND, diags);
+        let cutoff = g.share("cutoff", PERCENT, diags);
+        let width = g.share("band", BAND, diags);
         g.finish(diags);
         Some(Band {
             cutoff: cutoff?,

@@ -38,6 +38,22 @@ pub fn record_schema<T>(read: impl FnOnce() -> T) -> (T, Vec<FieldSchema>) {
     (value, fields)
 }
 
+/// `120 %`, `15.25 %`: a ratio in percent, to six significant figures at most.
+fn percent(ratio: f64) -> String {
+    let text = format!("{:.4}", ratio * 100.0);
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    format!("{text} %")
+}
+
+fn share_text(bounds: &[Bound]) -> String {
+    let mut text = String::from("a share in %");
+    for bound in bounds {
+        text.push_str(", ");
+        text.push_str(&bound.describe_share());
+    }
+    text
+}
+
 fn bounds_text(dim: Dim, bounds: &[Bound]) -> String {
     let mut text = dim.describe();
     for bound in bounds {
@@ -63,6 +79,20 @@ impl Bound {
             Bound::AtLeast(b) => value >= b,
             Bound::Below(b) => value < b,
             Bound::AtMost(b) => value <= b,
+        }
+    }
+
+    fn describe_share(self) -> String {
+        let (word, b) = self.parts();
+        format!("{word} {}", percent(b))
+    }
+
+    fn parts(self) -> (&'static str, f64) {
+        match self {
+            Bound::Above(b) => ("above", b),
+            Bound::AtLeast(b) => ("at least", b),
+            Bound::Below(b) => ("below", b),
+            Bound::AtMost(b) => ("at most", b),
         }
     }
 
@@ -145,6 +175,33 @@ impl<'a> Fields<'a> {
         };
         let q = expect_quantity(node, key, &[dim], diags)?;
         check_bounds(q, node.span, key, bounds, diags)
+    }
+
+    /// A share, written in `%` or as a plain ratio (`25 %` = `0.25`), within `bounds` (ratios).
+    /// Messages and the reference show it in %, as people write it.
+    pub fn share(&mut self, key: &'a str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
+        self.note(key, || share_text(bounds), false);
+        let Some(node) = self.node(key) else {
+            self.missing(key, "a share in %", diags);
+            return None;
+        };
+        let q = expect_quantity(node, key, &[Dim::NONE], diags)?;
+        if bounds.iter().all(|b| b.holds(q.value)) {
+            return Some(q.value);
+        }
+        let range: Vec<String> = bounds.iter().map(|b| b.describe_share()).collect();
+        diags.push(
+            Diagnostic::error(
+                node.span,
+                format!(
+                    "`{key}` is {}, but it must be {}",
+                    percent(q.value),
+                    range.join(" and ")
+                ),
+            )
+            .with_label("out of range"),
+        );
+        None
     }
 
     /// A frequency field: `rad/s` is ω, `Hz` is cycles per second (ω = 2π f).

@@ -45,8 +45,8 @@ pub fn read_terrain(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Terrain>
     };
     let fibres = part(&mut f, "fibres", &owner, diags, |g, diags| {
         let strength = g.quantity("strength", Dim::PRESSURE, NON_NEGATIVE, diags);
-        let scatter = g.quantity("scatter", Dim::NONE, NON_NEGATIVE, diags);
-        let pullback = g.quantity("pullback", Dim::NONE, RATIO, diags);
+        let scatter = g.share("scatter", NON_NEGATIVE, diags);
+        let pullback = g.share("pullback", RATIO, diags);
         let reach = g.quantity("reach", Dim::LENGTH, POSITIVE, diags);
         Some(Fibres {
             strength: strength?,
@@ -128,16 +128,16 @@ fn read_model_fields(owner: &str, map: &Map, span: Span, diags: &mut Vec<Diagnos
     let dilatancy = f.quantity("dilatancy", Dim::NONE, NON_NEGATIVE, diags);
     let packing = f.block("packing", diags).and_then(|(m, span)| {
         let mut g = Fields::new(format!("`packing` of {owner}"), m, span);
-        let mean = g.quantity("mean", Dim::NONE, RATIO, diags);
-        let scatter = g.quantity("scatter", Dim::NONE, RATIO, diags);
+        let mean = g.share("mean", RATIO, diags);
+        let scatter = g.share("scatter", RATIO, diags);
         g.finish(diags);
         Some((mean?, scatter?))
     });
     let chains = f.block("chains", diags).and_then(|(m, span)| {
         let mut g = Fields::new(format!("`chains` of {owner}"), m, span);
         let build = g.quantity("build", Dim::NONE, POSITIVE, diags);
-        let scatter = g.quantity("scatter", Dim::NONE, NON_NEGATIVE, diags);
-        let drop = g.quantity("drop", Dim::NONE, SHARE, diags);
+        let scatter = g.share("scatter", NON_NEGATIVE, diags);
+        let drop = g.share("drop", SHARE, diags);
         let reversal = g.quantity("reversal", Dim::NONE, POSITIVE, diags);
         let buckling = g.quantity("buckling", Dim::ANGLE, ACUTE, diags);
         let interlock = g.quantity("interlock", Dim::NONE, NON_NEGATIVE, diags);

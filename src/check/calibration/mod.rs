@@ -223,6 +223,19 @@ fn optional<'a>(
     f.quantity(key, dim, bounds, diags).map(Some)
 }
 
+/// A share that may be left out (written in `%` or as a ratio).
+fn optional_share<'a>(
+    f: &mut Fields<'a>,
+    key: &'a str,
+    bounds: &[Bound],
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Option<f64>> {
+    if f.node(key).is_none() {
+        return Some(None);
+    }
+    f.share(key, bounds, diags).map(Some)
+}
+
 fn read_measured(
     (cell, calibration): (&str, &str),
     map: &Map,
@@ -235,8 +248,8 @@ fn read_measured(
         map,
         span,
     );
-    let pstop_rate = optional(&mut f, "pstop_rate", Dim::NONE, RATIO, diags);
-    let completion = optional(&mut f, "completion", Dim::NONE, RATIO, diags);
+    let pstop_rate = optional_share(&mut f, "pstop_rate", RATIO, diags);
+    let completion = optional_share(&mut f, "completion", RATIO, diags);
     let volume = optional(&mut f, "volume", Dim::VOLUME, NON_NEGATIVE, diags);
     f.finish(diags);
     let measured = Measured {
@@ -620,7 +633,7 @@ fn read_objective(calibration: &str, map: &Map, span: Span, diags: &mut Vec<Diag
     let pstop = optional(&mut f, "pstop", Dim::NONE, NON_NEGATIVE, diags);
     let completion = optional(&mut f, "completion", Dim::NONE, NON_NEGATIVE, diags);
     let volume = optional(&mut f, "volume", Dim::NONE, NON_NEGATIVE, diags);
-    let completion_scale = optional(&mut f, "completion_scale", Dim::NONE, POSITIVE, diags);
+    let completion_scale = optional_share(&mut f, "completion_scale", POSITIVE, diags);
     let volume_floor = optional(&mut f, "volume_floor", Dim::VOLUME, POSITIVE, diags);
     let volume_factor = optional(&mut f, "volume_factor", Dim::NONE, &[Bound::Above(1.0)], diags);
     let pstop_volume = match f.map.get("pstop_volume") {
