@@ -81,6 +81,22 @@ pub struct Dive {
     pub curve: f64,
 }
 
+impl Dive {
+    /// Shortest bend (s·l)² / |p_ds − p| relative to the path's size |p_ds − p| + l: 10⁴ times
+    /// f64's resolution (for the paper geometry, s ≥ 1e-6).
+    pub const MIN_BEND: f64 = 1e-12;
+
+    /// Whether the dive's bend can be resolved in f64: the bend is about (s·l)² / |p_ds − p|
+    /// long, and arc lengths along it must stay far above f64's resolution of the path. One rule
+    /// for the checker (a diagnostic at `curve`) and the compiler. `s = 0` is plain PDS: no bend.
+    pub fn bend_resolvable(curve: f64, drag_length: f64, penetration_length: f64) -> bool {
+        let second_leg = curve * drag_length;
+        curve == 0.0
+            || second_leg * second_leg / penetration_length
+                >= Self::MIN_BEND * (penetration_length + drag_length)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllerKind {
     /// The Reactive Attractor Impedance Controller (the paper's eqs. 7–12).

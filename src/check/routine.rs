@@ -176,8 +176,25 @@ pub fn read_routine(
             &[Bound::AtLeast(0.0), Bound::AtMost(1.0)],
             diags,
         );
+        let curve_span = f.map.get("curve").map_or(f.span, |n| n.span);
         f.finish(diags);
-        Some(Dive { curve: curve? })
+        let curve = curve?;
+        // The compiler's rule, here with a span: a bend below f64's resolution of the path.
+        if let (Some(p), Some(Some(drag))) = (&penetrate, &drag) {
+            let penetration_length = p.depth / (PI - p.attack).sin();
+            if !Dive::bend_resolvable(curve, drag.length, penetration_length) {
+                diags.push(
+                    Diagnostic::error(
+                        curve_span,
+                        format!("`curve` is {curve:e}: the dive would bend within less than f64 can resolve along this path"),
+                    )
+                    .with_label("too small to resolve")
+                    .with_hint("use `dive: off` (plain PDS), or a `curve` of 1e-6 or more"),
+                );
+                return None;
+            }
+        }
+        Some(Dive { curve })
     });
     let user: Vec<Option<UserPrimitive>> = primitives
         .iter()

@@ -17,7 +17,7 @@ use super::cutting::PathPoint;
 use super::error::CompileError;
 use super::pds::{PdsPoints, lerp};
 use super::profile::{PathSegment, SpeedProfile};
-use crate::routine::Routine;
+use crate::routine::{Dive, Routine};
 use nalgebra::Vector3;
 
 /// Largest turn of the tangent (rad) and largest ratio of the speeds |B'| at the two ends across
@@ -30,9 +30,6 @@ const MAX_INTERVAL: f64 = 1e-3;
 /// Deepest bisection of the Bézier parameter and most table intervals before giving up.
 const MAX_DEPTH: u32 = 60;
 const MAX_NODES: usize = 100_000;
-/// Shortest bend (s·l)² / |p_ds − p| relative to the path's size |p_ds − p| + l: 10⁴ times
-/// f64's resolution (for the paper geometry, s ≥ 1e-6).
-const MIN_BEND: f64 = 1e-12;
 /// Share of the acceleration bound the bend may use for turning (normal acceleration).
 const NORMAL_ACCEL_SHARE: f64 = 0.5;
 
@@ -68,9 +65,8 @@ impl DivePath {
         );
         // The bend is about (s·l)² / |p_ds − p| long; arc lengths along it must stay far above
         // f64 resolution (~1e-16 of the path) for the inversion to step through it.
-        let (second_leg, first_leg) = (curve * drag_length, points.penetration_length());
         let too_sharp = CompileError::DiveTooSharp { curve, drag_length };
-        if second_leg * second_leg / first_leg < MIN_BEND * (first_leg + drag_length) {
+        if !Dive::bend_resolvable(curve, drag_length, points.penetration_length()) {
             return Err(too_sharp);
         }
         let table = tabulate(&bezier).ok_or(too_sharp)?;
