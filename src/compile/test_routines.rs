@@ -1,6 +1,9 @@
 //! Routines for the compiler's tests, built in code with the paper's defaults:
 //! entry (0.62, 0, −0.10) m, heading 180°, attack 150°, depth 7 cm at 2 cm/s, drag 25 cm at
-//! 4 cm/s, scoop close 30°, lift 10 cm, rate 30°/s, lift speed 5 cm/s, the default cell and scoop.
+//! 4 cm/s, scoop close 30°, lift 10 cm, rate 30°/s, lift speed 5 cm/s. [`paper_routine`] carries
+//! a fixed hand-made scoop (10 × 15 × 6 cm, pivot 12 cm behind and 8 cm above the edge) and cell,
+//! so the numbers its tests state do not move with the stdlib; [`stdlib_paper_routine`] has the
+//! shipped scoop and cell, and the invariant tests run on it.
 
 use crate::routine::{
     Band, Cell, Controller, ControllerKind, Drag, Gain, Oscillation, Penetrate, Routine, Scoop, Start, Tool,

@@ -1,7 +1,7 @@
 //! Whole-trajectory promises of the compiler: each test states the promise it
 //! checks; `invariants` holds the ones every routine must keep, shared with the property test.
 
-use super::test_routines::{paper_routine, with_dive, with_swivel, with_twist};
+use super::test_routines::{paper_routine, stdlib_paper_routine, with_dive, with_swivel, with_twist};
 use super::*;
 use crate::geometry::{rotation_ypr, tool_x};
 use crate::routine::{Drag, Routine};
@@ -284,10 +284,11 @@ fn dive_invariants(routine: &Routine, trajectory: &Trajectory) -> Result<(), Str
     Ok(())
 }
 
-/// The paper routine keeps every invariant, in about 7 + 6.4 + 2.5 + 2 s.
+/// The paper routine, with the shipped scoop and cell, keeps every invariant, in about
+/// 7 + 6.4 + 2.5 + 2 s.
 #[test]
 fn paper_routine_keeps_every_invariant() {
-    let routine = paper_routine();
+    let routine = stdlib_paper_routine();
     let trajectory = compile(&routine).unwrap();
     invariants(&routine, &trajectory).unwrap();
     assert_eq!(trajectory.routine, "paper");
@@ -307,7 +308,7 @@ fn primitives_keep_every_invariant() {
     for curve in [0.0, 1e-6, 0.01, 0.5, 1.0] {
         let routine = with_dive(
             with_twist(
-                with_swivel(paper_routine(), 3.0 * PI / 16.0, PI),
+                with_swivel(stdlib_paper_routine(), 3.0 * PI / 16.0, PI),
                 PI / 12.0,
                 2.0 * PI,
             ),
@@ -522,7 +523,7 @@ fn any_routine() -> impl Strategy<Value = Routine> {
             )| {
                 let mut routine = with_dive(
                     with_twist(
-                        with_swivel(paper_routine(), swivel, swivel_omega),
+                        with_swivel(stdlib_paper_routine(), swivel, swivel_omega),
                         twist,
                         twist_omega,
                     ),
