@@ -431,21 +431,8 @@ impl TerrainModel {
         let (capacity, taken_in) = self.take_in(&m, &edge);
 
         // 4. Fibres.
-        if let Some(fibres) = self.fibres.as_mut() {
-            let pull = fibres.step(
-                &m.tcp,
-                edge.in_bed,
-                taken_in,
-                edge.mean_depth,
-                self.contents.held,
-                self.shape.width,
-            );
-            if pull.volume > 0.0 {
-                // Dragged back into the trench behind the exit point, not ahead of the edge.
-                self.contents.held -= pull.volume;
-                self.put_back(pull.at - m.cut_direction * (0.5 * self.shape.length), pull.volume);
-            }
-            parts.fibres = wrench(pull.force, Vector3::zeros());
+        if let Some(pull) = self.pull_fibres(&m, &edge, taken_in) {
+            parts.fibres = pull;
         }
 
         // 5. Plates and faces. The front is a face as far as an arch closes it or the load fills it.
@@ -472,6 +459,49 @@ impl TerrainModel {
 
         // 6. Chains: the dense bed's excess over the front's loose resistance.
         let front_loose = edge.force.norm() * (1.0 - blocked) + pressed.mouth_force;
+        parts.chains = self.load_chains(&m, &edge, front_loose, blocked, sin_rake);
+
+        // 7. Obstacles, bulldozing, payload.
+        self.bear(&m, &edge, &contacts, &mut parts);
+
+        self.in_bed = edge.in_bed;
+        self.mean_depth = edge.mean_depth;
+        self.parts = parts;
+        parts.total()
+    }
+
+    /// Phase 4: the fibre network tethers what is taken in and pulls some of it back out,
+    /// into the trench behind the exit point (not ahead of the edge). `None` without fibres.
+    #[inline]
+    fn pull_fibres(&mut self, m: &Motion, edge: &EdgeCut, taken_in: f64) -> Option<Vector6<f64>> {
+        let fibres = self.fibres.as_mut()?;
+        let pull = fibres.step(
+            &m.tcp,
+            edge.in_bed,
+            taken_in,
+            edge.mean_depth,
+            self.contents.held,
+            self.shape.width,
+        );
+        if pull.volume > 0.0 {
+            self.contents.held -= pull.volume;
+            self.put_back(pull.at - m.cut_direction * (0.5 * self.shape.length), pull.volume);
+        }
+        Some(wrench(pull.force, Vector3::zeros()))
+    }
+
+    /// Phase 6: force chains build in the dense bed ahead of the push, carrying what the front's
+    /// loose resistance (`front_loose`) does not, until they break; they bear on the chip's face
+    /// while material flows in and on the blocked mouth once it does not.
+    #[inline]
+    fn load_chains(
+        &mut self,
+        m: &Motion,
+        edge: &EdgeCut,
+        front_loose: f64,
+        blocked: f64,
+        sin_rake: f64,
+    ) -> Vector6<f64> {
         let push = m.path_velocity.try_normalize(1e-9).unwrap_or(m.cut_direction);
         let end = m.displacement_at(&(m.y_axis * (0.5 * self.shape.width)));
         let columns = (self.shape.width * edge.mean_depth / (self.bulk.grain * self.bulk.grain)).max(1.0);
@@ -491,9 +521,13 @@ impl TerrainModel {
         let lever = -m.x_axis * (edge.mean_depth / (3.0 * sin_rake)) * (1.0 - blocked)
             + m.z_axis * (0.5 * self.shape.height.min(edge.mean_depth)) * blocked;
         let chain_force = self.chains.force();
-        parts.chains = wrench(chain_force, lever.cross(&chain_force));
+        wrench(chain_force, lever.cross(&chain_force))
+    }
 
-        // 7. Obstacles, bulldozing, payload.
+    /// Phase 7: what bears on the tool besides the cut — the obstacles' contacts summed over
+    /// this step, the heap pushed ahead over the bed, and the weight of what the scoop holds.
+    #[inline]
+    fn bear(&mut self, m: &Motion, edge: &EdgeCut, contacts: &[ContactSum; 2], parts: &mut WrenchParts) {
         for ((obstacle, sum), stick) in self
             .obstacles
             .iter()
@@ -515,11 +549,6 @@ impl TerrainModel {
             let arm = m.rotation * Contents::centroid(self.shape.length, self.shape.height);
             parts.payload = wrench(weight, arm.cross(&weight));
         }
-
-        self.in_bed = edge.in_bed;
-        self.mean_depth = edge.mean_depth;
-        self.parts = parts;
-        parts.total()
     }
 
     /// Phase 2: the edge samples lower the bed to the edge and meet the cutting force.
