@@ -2,6 +2,7 @@
 //! every routine and preflight it. Each stage keeps its own error type; this is the edge where
 //! they all become [`Diagnostic`]s pointing at the routine.
 
+use crate::check::scope::ModuleId;
 use crate::check::test_spec::TestSpec;
 use crate::check::{self, scope::Workspace};
 use crate::compile;
@@ -18,7 +19,7 @@ use thiserror::Error;
 #[derive(Debug)]
 pub struct CheckedFile {
     pub path: PathBuf,
-    pub module: usize,
+    pub module: ModuleId,
     pub routines: Vec<Routine>,
     /// Its `test` items that checked cleanly.
     pub tests: Vec<TestSpec>,

@@ -66,7 +66,7 @@ fn every_library_routine_runs_in_the_simulator_without_an_arm_or_guard_failure()
 #[test]
 fn every_stdlib_file_is_embedded_and_checks() {
     let mut ws = shovel::check::scope::Workspace::new();
-    let embedded: Vec<usize> = (0..ws.modules.len()).filter(|&m| ws.modules[m].is_std).collect();
+    let embedded: Vec<_> = ws.module_ids().filter(|&m| ws.modules[m].is_std).collect();
     for &module in &embedded {
         shovel::check::check_module(&mut ws, module);
     }

@@ -9,7 +9,7 @@
 
 use crate::check::calibration::params::{format_value, item_paths};
 use crate::check::calibration::spec::{Calibration, FreeParam};
-use crate::check::scope::Workspace;
+use crate::check::scope::{ModuleId, Workspace};
 use crate::check::tree::{Node, NodeKind};
 use crate::units::Dim;
 use std::path::{Path, PathBuf};
@@ -75,26 +75,29 @@ impl Block {
 struct Names<'w> {
     ws: &'w mut Workspace,
     /// The calibration's own module.
-    home: usize,
+    home: ModuleId,
     /// The modules fitted.dig `use`s, in the order first needed (the first is `source`).
-    uses: Vec<usize>,
+    uses: Vec<ModuleId>,
     out_dir: PathBuf,
 }
 
 impl Names<'_> {
     /// The module that defines the item `kind` `name` as the calibration's file sees it: its
     /// own items and `use` bindings first, then other scripts', then the stdlib's.
-    fn module_of(&self, kind: &str, name: &str) -> Option<usize> {
+    fn module_of(&self, kind: &str, name: &str) -> Option<ModuleId> {
         let modules = &self.ws.modules;
-        let defines = |m: usize| modules[m].definition(name).is_some_and(|d| d.kind.name == kind);
+        let defines = |m: ModuleId| modules[m].definition(name).is_some_and(|d| d.kind.name == kind);
         if let Some((m, item)) = self.ws.item_home(self.home, name)
             && item == name
             && defines(m)
         {
             return Some(m);
         }
-        let users = (0..modules.len()).filter(|&m| m != self.home && !modules[m].is_std);
-        let stds = (0..modules.len()).filter(|&m| modules[m].is_std);
+        let users = self
+            .ws
+            .module_ids()
+            .filter(|&m| m != self.home && !modules[m].is_std);
+        let stds = self.ws.module_ids().filter(|&m| modules[m].is_std);
         users.chain(stds).find(|&m| defines(m))
     }
 
@@ -291,11 +294,14 @@ pub fn text(
     out_dir: &Path,
     header: &str,
 ) -> String {
+    // The calibration's own module (the first, the stdlib's, if it is not loaded: names then
+    // resolve as the stdlib sees them).
     let home = ws
-        .modules
-        .iter()
-        .position(|m| m.file == calibration.span.file)
-        .unwrap_or(0);
+        .module_of_file(calibration.span.file)
+        .or_else(|| ws.module_ids().next());
+    let Some(home) = home else {
+        return header.to_owned();
+    };
     let mut names = Names {
         ws,
         home,

@@ -4,6 +4,7 @@
 
 use super::scope::{Lookup, Workspace};
 use super::tree::{Node, NodeKind};
+use crate::check::scope::ModuleId;
 use crate::diag::Diagnostic;
 use crate::parse::ast::{BinaryOp, Expr, ExprKind, Unit};
 use crate::source::Span;
@@ -53,7 +54,7 @@ pub fn eval_unit(unit: &Unit) -> Result<(f64, Dim), Diagnostic> {
 
 impl Workspace {
     /// Evaluates an expression in a module's scope; problems go to `self.diagnostics`.
-    pub fn eval(&mut self, module: usize, expr: &Expr) -> Evaluated {
+    pub fn eval(&mut self, module: ModuleId, expr: &Expr) -> Evaluated {
         match &expr.kind {
             ExprKind::Number(value) => Evaluated::Quantity(Quantity::number(*value)),
             ExprKind::Pi => Evaluated::Quantity(Quantity::number(PI)),
@@ -151,7 +152,7 @@ impl Workspace {
     }
 
     /// Evaluates an expression that must be a single quantity.
-    pub fn eval_quantity(&mut self, module: usize, expr: &Expr) -> Option<Quantity> {
+    pub fn eval_quantity(&mut self, module: ModuleId, expr: &Expr) -> Option<Quantity> {
         match self.eval(module, expr) {
             Evaluated::Quantity(q) => Some(q),
             Evaluated::Error => None,

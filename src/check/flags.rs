@@ -5,6 +5,7 @@
 //! flag means the same thing, and fails the same way, everywhere.
 
 use super::controller::read_controller;
+use super::scope::ModuleId;
 use super::scope::Workspace;
 use super::terrain::read_terrain;
 use super::tree::{Node, NodeKind};
@@ -30,7 +31,7 @@ pub fn attempt<T>(
 /// resolving in `module`'s scope (a script's), or the stdlib's alone when `module` is `None`.
 pub fn item<T>(
     ws: &mut Workspace,
-    module: Option<usize>,
+    module: Option<ModuleId>,
     flag: &str,
     text: &str,
     kind: &str,
@@ -62,7 +63,7 @@ pub fn item<T>(
 /// `--terrain TEXT`.
 pub fn terrain(
     ws: &mut Workspace,
-    module: Option<usize>,
+    module: Option<ModuleId>,
     flag: &str,
     text: &str,
 ) -> Result<Terrain, Vec<Diagnostic>> {
@@ -72,7 +73,7 @@ pub fn terrain(
 /// `--controller TEXT`.
 pub fn controller(
     ws: &mut Workspace,
-    module: Option<usize>,
+    module: Option<ModuleId>,
     text: &str,
 ) -> Result<Controller, Vec<Diagnostic>> {
     item(ws, module, "--controller", text, "controller", read_controller)
@@ -81,7 +82,7 @@ pub fn controller(
 /// `--controller TEXT` as its checked value tree (a sweep merges it into every setting).
 pub fn controller_tree(
     ws: &mut Workspace,
-    module: Option<usize>,
+    module: Option<ModuleId>,
     text: &str,
 ) -> Result<Node, Vec<Diagnostic>> {
     item(ws, module, "--controller", text, "controller", |node, diags| {

@@ -19,6 +19,7 @@ pub mod test_item;
 pub mod test_spec;
 pub mod tree;
 
+use crate::check::scope::ModuleId;
 use crate::diag::Diagnostic;
 use crate::routine::Routine;
 use scope::Workspace;
@@ -26,7 +27,7 @@ use test_spec::TestSpec;
 use tree::{Map, Node, NodeKind};
 
 /// The routine item's expanded tree, before defaults (what `--set` and `--controller` edit).
-pub fn routine_tree(ws: &mut Workspace, module: usize, name: &str) -> Option<Node> {
+pub fn routine_tree(ws: &mut Workspace, module: ModuleId, name: &str) -> Option<Node> {
     ws.resolve_item(module, name).map(std::rc::Rc::unwrap_or_clone)
 }
 
@@ -54,13 +55,13 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
 }
 
 /// Checks every item a module defines; returns its routines (those that checked cleanly).
-pub fn check_module(ws: &mut Workspace, module: usize) -> Vec<Routine> {
+pub fn check_module(ws: &mut Workspace, module: ModuleId) -> Vec<Routine> {
     check_module_items(ws, module).0
 }
 
 /// Checks every item a module defines; returns its routines and its tests (those that checked
 /// cleanly).
-pub fn check_module_items(ws: &mut Workspace, module: usize) -> (Vec<Routine>, Vec<TestSpec>) {
+pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>, Vec<TestSpec>) {
     let definitions: Vec<(String, String)> = ws.modules[module]
         .definitions
         .iter()
@@ -110,7 +111,7 @@ pub fn check_module_items(ws: &mut Workspace, module: usize) -> (Vec<Routine>, V
 }
 
 /// Names of the routines a module defines, in order.
-pub fn routine_names(ws: &Workspace, module: usize) -> Vec<String> {
+pub fn routine_names(ws: &Workspace, module: ModuleId) -> Vec<String> {
     ws.modules[module]
         .definitions
         .iter()

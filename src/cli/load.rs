@@ -7,6 +7,7 @@ use super::Output;
 use super::failure::{Code, Failure};
 use super::render::render_text;
 use crate::check::flags;
+use crate::check::scope::ModuleId;
 use crate::check::scope::Workspace;
 use crate::diag::{Diagnostic, Severity, has_errors, suggest};
 use crate::pipeline;
@@ -20,7 +21,7 @@ use std::path::Path;
 /// A checked file and the routine chosen from it.
 pub struct Loaded {
     pub ws: Workspace,
-    pub module: usize,
+    pub module: ModuleId,
     pub routine: Routine,
 }
 

@@ -5,6 +5,7 @@
 //! language would refuse is refused here too, with the diagnostic pointing into the `--set` text.
 
 use super::grid::{self, Axis};
+use crate::check::scope::ModuleId;
 use crate::check::scope::Workspace;
 use crate::check::tree::{Node, NodeKind, merge, set_path};
 use crate::check::{self};
@@ -40,7 +41,7 @@ pub struct Value {
 /// when anything failed to check; the reasons are in `ws.diagnostics`.
 pub fn build(
     ws: &mut Workspace,
-    module: usize,
+    module: ModuleId,
     swept: &Node,
     baseline: &Node,
     controller: Option<&Node>,
@@ -147,7 +148,7 @@ mod tests {
 routine swivel_low = pds { swivel: { amplitude: pi/16 rad, frequency: pi rad/s } };
 ";
 
-    fn workspace() -> (Workspace, usize) {
+    fn workspace() -> (Workspace, ModuleId) {
         let mut ws = Workspace::new();
         let file = ws.sources.add("sweep.dig", None, SCRIPT);
         let module = ws.load_module(file, "sweep", false);

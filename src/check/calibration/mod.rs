@@ -368,7 +368,7 @@ fn read_free(
 /// The item a `free` key names, looked up like a name written in the file (its scope first,
 /// then the stdlib): its kind and name.
 fn resolve_item(ws: &mut Workspace, entry: &Entry) -> Option<(String, String)> {
-    let module = ws.modules.iter().position(|m| m.file == entry.key_span.file)?;
+    let module = ws.module_of_file(entry.key_span.file)?;
     let path = ast::Path {
         segments: vec![ast::Ident {
             name: entry.key.to_string(),

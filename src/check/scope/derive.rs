@@ -2,7 +2,7 @@
 //! … }`), the override deep-merged on top, the result cached; a derivation cycle is reported
 //! once, at the item that closes it.
 
-use super::{CONTROLLER_TYPES, Lookup, Workspace};
+use super::{CONTROLLER_TYPES, Lookup, ModuleId, Workspace};
 use crate::check::tree::{Map, Node, NodeKind, merge};
 use crate::diag::Diagnostic;
 use crate::parse::ast;
@@ -11,7 +11,7 @@ use std::rc::Rc;
 impl Workspace {
     /// The expanded fields of a named item (its base merged with its body), memoised; `None` if
     /// it failed (the failure is reported once). Shared: a lookup copies it only to merge.
-    pub fn resolve_item(&mut self, module: usize, name: &str) -> Option<Rc<Node>> {
+    pub fn resolve_item(&mut self, module: ModuleId, name: &str) -> Option<Rc<Node>> {
         let key = (module, name.to_string());
         if let Some(done) = self.resolved.get(&key) {
             return done.clone();
@@ -32,7 +32,7 @@ impl Workspace {
         result
     }
 
-    pub(super) fn build_item(&mut self, module: usize, def: &ast::Definition) -> Option<Node> {
+    pub(super) fn build_item(&mut self, module: ModuleId, def: &ast::Definition) -> Option<Node> {
         let kind = def.kind.name.clone();
         let base = match &def.base {
             None => {
@@ -70,7 +70,7 @@ impl Workspace {
     }
 
     /// The base an item derives from: a controller type (`raic`) or an item of the same kind.
-    pub(super) fn base_node(&mut self, module: usize, kind: &str, base: &ast::Path) -> Option<Node> {
+    pub(super) fn base_node(&mut self, module: ModuleId, kind: &str, base: &ast::Path) -> Option<Node> {
         let base_name = base.last().name.as_str();
         if kind == "controller" && base.segments.len() == 1 && CONTROLLER_TYPES.contains(&base_name) {
             let mut map = Map::default();

@@ -1,7 +1,7 @@
 //! Values: blocks and expressions of a module evaluated into value trees, items looked up by
 //! kind, the stdlib's routine defaults, and text written outside any script (command-line flags).
 
-use super::{Lookup, Workspace};
+use super::{Lookup, ModuleId, Workspace};
 use crate::check::tree::{Map, Node, NodeKind, merge};
 use crate::diag::Diagnostic;
 use crate::parse::{self, ast};
@@ -9,7 +9,7 @@ use std::rc::Rc;
 
 impl Workspace {
     /// A block of fields, evaluated; a key written twice is an error.
-    pub fn eval_block(&mut self, module: usize, block: &ast::Block) -> Node {
+    pub fn eval_block(&mut self, module: ModuleId, block: &ast::Block) -> Node {
         let mut map = Map::default();
         for field in &block.fields {
             if let Some(first) = map.entry(&field.key.name) {
@@ -29,7 +29,7 @@ impl Workspace {
     }
 
     /// A field value: `off`, a block, `base { overrides }`, a comparison or an expression.
-    pub fn eval_value(&mut self, module: usize, value: &ast::Value) -> Node {
+    pub fn eval_value(&mut self, module: ModuleId, value: &ast::Value) -> Node {
         match value {
             ast::Value::Off(span) => Node::new(NodeKind::Off, *span),
             ast::Value::Error(span) => Node::new(NodeKind::Error, *span),
@@ -63,7 +63,7 @@ impl Workspace {
     }
 
     /// A name (as written on the command line or in a file) resolved to an item of `kind`.
-    pub fn item_by_name(&mut self, module: usize, path: &ast::Path, kind: &str) -> Option<Node> {
+    pub fn item_by_name(&mut self, module: ModuleId, path: &ast::Path, kind: &str) -> Option<Node> {
         match self.lookup(module, path) {
             Lookup::Item(node) => match &node.kind {
                 NodeKind::Item { kind: k, .. } if &**k == kind => Some(node),
@@ -116,7 +116,7 @@ impl Workspace {
 
     /// Like [`Workspace::eval_text`], with names resolving in `module`'s scope first (then the
     /// stdlib): `--controller stiff` finds the script's own controller.
-    pub fn eval_text_in(&mut self, module: usize, origin: &str, text: &str) -> Option<Node> {
+    pub fn eval_text_in(&mut self, module: ModuleId, origin: &str, text: &str) -> Option<Node> {
         let file = self.sources.add(origin, None, text);
         match parse::parse_value(file, text) {
             Ok(value) => {

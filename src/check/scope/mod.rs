@@ -41,6 +41,25 @@ pub const KINDS: &[&str] = &[
 /// Built-in roots a controller derives from.
 pub const CONTROLLER_TYPES: &[&str] = &["raic", "impedance"];
 
+/// A module of a [`Workspace`]: the index of one loaded file, handed out by
+/// [`Workspace::load_module`] (a typed index, so a module can't be mixed up with a definition or
+/// primitive index).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ModuleId(usize);
+
+impl std::ops::Index<ModuleId> for Vec<Module> {
+    type Output = Module;
+    fn index(&self, id: ModuleId) -> &Module {
+        &self[id.0]
+    }
+}
+
+impl std::ops::IndexMut<ModuleId> for Vec<Module> {
+    fn index_mut(&mut self, id: ModuleId) -> &mut Module {
+        &mut self[id.0]
+    }
+}
+
 /// One parsed file and its names.
 #[derive(Debug)]
 pub struct Module {
@@ -57,8 +76,8 @@ pub struct Module {
 
 #[derive(Debug, Clone)]
 enum Binding {
-    Item(usize, String),
-    Module(usize),
+    Item(ModuleId, String),
+    Module(ModuleId),
     /// A user primitive: an index into [`Workspace::primitives`].
     Primitive(usize),
 }
@@ -82,9 +101,9 @@ pub struct Workspace {
     pub sources: SourceMap,
     pub modules: Vec<Module>,
     pub diagnostics: Vec<Diagnostic>,
-    resolved: HashMap<(usize, String), Option<Rc<Node>>>,
-    resolving: HashSet<(usize, String)>,
-    std_modules: Vec<usize>,
+    resolved: HashMap<(ModuleId, String), Option<Rc<Node>>>,
+    resolving: HashSet<(ModuleId, String)>,
+    std_modules: Vec<ModuleId>,
     /// `std::defaults::routine`, resolved once.
     routine_defaults: Option<Map>,
     /// Every primitive script loaded, once per file (`None`: it failed to load, reported).
@@ -118,14 +137,24 @@ impl Workspace {
         ws
     }
 
+    /// The module loaded from `file`, if any.
+    pub fn module_of_file(&self, file: FileId) -> Option<ModuleId> {
+        self.modules.iter().position(|m| m.file == file).map(ModuleId)
+    }
+
+    /// Every loaded module, in load order (the stdlib's first).
+    pub fn module_ids(&self) -> impl Iterator<Item = ModuleId> + use<> {
+        (0..self.modules.len()).map(ModuleId)
+    }
+
     /// Parses a file already in the source map and registers its names; returns its module.
-    pub fn load_module(&mut self, file: FileId, name: &str, is_std: bool) -> usize {
+    pub fn load_module(&mut self, file: FileId, name: &str, is_std: bool) -> ModuleId {
         if let Some(existing) = self.modules.iter().position(|m| m.file == file) {
-            return existing;
+            return ModuleId(existing);
         }
         let (ast, mut diagnostics) = parse::parse_file(file, &self.sources.get(file).text);
         self.diagnostics.append(&mut diagnostics);
-        let index = self.modules.len();
+        let index = ModuleId(self.modules.len());
         self.modules.push(Module {
             file,
             name: name.to_string(),
@@ -146,7 +175,7 @@ impl Workspace {
     }
 
     /// Loads a script from disk (a `use "path";` or a command-line file).
-    pub fn load_path(&mut self, path: &std::path::Path) -> std::io::Result<usize> {
+    pub fn load_path(&mut self, path: &std::path::Path) -> std::io::Result<ModuleId> {
         let file = self.sources.load(path)?;
         let name = path
             .file_stem()
@@ -154,7 +183,7 @@ impl Workspace {
         Ok(self.load_module(file, &name, false))
     }
 
-    fn add_definition(&mut self, module: usize, def: ast::Definition) {
+    fn add_definition(&mut self, module: ModuleId, def: ast::Definition) {
         if !KINDS.contains(&def.kind.name.as_str())
             || (def.kind.name == "defaults" && !self.modules[module].is_std)
         {
@@ -190,7 +219,7 @@ impl Workspace {
         m.definitions.push(def);
     }
 
-    fn add_let(&mut self, module: usize, item: &ast::Let) {
+    fn add_let(&mut self, module: ModuleId, item: &ast::Let) {
         let name = &item.name.name;
         if let Some(long) = units::unit_long_name(name) {
             self.diagnostics.push(

@@ -1,20 +1,20 @@
 //! Looking names up: a path in a module's scope (its `let`s, items and `use`s), then the
 //! stdlib's; an unknown name is a diagnostic with the nearest known one as a suggestion.
 
-use super::{Binding, Lookup, Workspace};
+use super::{Binding, Lookup, ModuleId, Workspace};
 use crate::diag::{Diagnostic, suggest};
 use crate::parse::ast;
 use crate::units;
 use std::rc::Rc;
 
 impl Workspace {
-    pub(super) fn has_definition(&self, module: usize, name: &str) -> bool {
+    pub(super) fn has_definition(&self, module: ModuleId, name: &str) -> bool {
         self.modules[module].by_name.contains_key(name)
     }
 
     /// The module whose item a bare `name` written in `module` stands for, as [`Self::lookup`]
     /// resolves it (own items, then `use` bindings, then the stdlib), and the item's name there.
-    pub fn item_home(&self, module: usize, name: &str) -> Option<(usize, String)> {
+    pub fn item_home(&self, module: ModuleId, name: &str) -> Option<(ModuleId, String)> {
         if self.has_definition(module, name) {
             return Some((module, name.to_owned()));
         }
@@ -29,7 +29,7 @@ impl Workspace {
     }
 
     /// `std::controllers::raic_paper`, `std::controllers`, `alias::item`.
-    pub(super) fn resolve_path_target(&mut self, module: usize, path: &ast::Path) -> Option<Binding> {
+    pub(super) fn resolve_path_target(&mut self, module: ModuleId, path: &ast::Path) -> Option<Binding> {
         let segments: Vec<&str> = path.segments.iter().map(|s| s.name.as_str()).collect();
         let (target_module, rest) = match segments.as_slice() {
             ["std", module_name, rest @ ..] => match self.std_module(module_name) {
@@ -107,7 +107,7 @@ impl Workspace {
     }
 
     /// What a name in an expression or a base position stands for.
-    pub fn lookup(&mut self, module: usize, path: &ast::Path) -> Lookup {
+    pub fn lookup(&mut self, module: ModuleId, path: &ast::Path) -> Lookup {
         if path.segments.len() > 1 {
             return match self.resolve_path_target(module, path) {
                 Some(Binding::Item(m, name)) => self.item_or_failed(m, &name),
@@ -167,7 +167,7 @@ impl Workspace {
         Lookup::Failed
     }
 
-    pub(super) fn report_unknown_name(&mut self, module: usize, path: &ast::Path) {
+    pub(super) fn report_unknown_name(&mut self, module: ModuleId, path: &ast::Path) {
         let name = path.last().name.as_str();
         let mut candidates: Vec<String> = Vec::new();
         for &m in std::iter::once(&module).chain(self.std_modules.iter()) {
@@ -193,7 +193,7 @@ impl Workspace {
         self.diagnostics.push(diag);
     }
 
-    pub(super) fn item_or_failed(&mut self, module: usize, name: &str) -> Lookup {
+    pub(super) fn item_or_failed(&mut self, module: ModuleId, name: &str) -> Lookup {
         match self.resolve_item(module, name) {
             Some(node) => Lookup::Item(Rc::unwrap_or_clone(node)),
             None => Lookup::Failed,

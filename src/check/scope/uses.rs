@@ -2,7 +2,7 @@
 //! stdlib items (`use std::controllers::raic_paper;`), and Rhai primitives (`use "wiggle.rhai"
 //! as wiggle;`, `use std::primitives::chop;`), loaded and bound in the using module.
 
-use super::{Binding, Workspace};
+use super::{Binding, ModuleId, Workspace};
 use crate::check::stdlib;
 use crate::diag::{Diagnostic, suggest};
 use crate::parse::ast;
@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 impl Workspace {
-    pub(super) fn add_use(&mut self, module: usize, item: &ast::Use) {
+    pub(super) fn add_use(&mut self, module: ModuleId, item: &ast::Use) {
         match &item.target {
             ast::UseTarget::Path(path)
                 if path.segments.len() >= 2
@@ -33,7 +33,7 @@ impl Workspace {
         }
     }
 
-    pub(super) fn add_use_file(&mut self, module: usize, item: &ast::Use, path: &str, span: Span) {
+    pub(super) fn add_use_file(&mut self, module: ModuleId, item: &ast::Use, path: &str, span: Span) {
         if path.ends_with(".rhai") {
             self.add_use_script(module, item, path, span);
             return;
@@ -66,7 +66,7 @@ impl Workspace {
     }
 
     /// `use "chop.rhai" as chop;`: loads the script (relative to the file) as a primitive.
-    pub(super) fn add_use_script(&mut self, module: usize, item: &ast::Use, path: &str, span: Span) {
+    pub(super) fn add_use_script(&mut self, module: ModuleId, item: &ast::Use, path: &str, span: Span) {
         let Some(alias) = &item.alias else {
             let stem = std::path::Path::new(path)
                 .file_stem()
@@ -98,7 +98,13 @@ impl Workspace {
     }
 
     /// Binds `alias` in `module` to the primitive script in `file` (loaded once per file).
-    pub(super) fn bind_primitive(&mut self, module: usize, alias: &ast::Ident, file: FileId, used_at: Span) {
+    pub(super) fn bind_primitive(
+        &mut self,
+        module: ModuleId,
+        alias: &ast::Ident,
+        file: FileId,
+        used_at: Span,
+    ) {
         if let Some((part, _)) = crate::check::routine::PARTS
             .iter()
             .find(|(p, _)| *p == alias.name)
@@ -152,7 +158,7 @@ impl Workspace {
     }
 
     /// `use std::primitives::chop [as name];`.
-    pub(super) fn use_std_primitive(&mut self, module: usize, item: &ast::Use, path: &ast::Path) {
+    pub(super) fn use_std_primitive(&mut self, module: ModuleId, item: &ast::Use, path: &ast::Path) {
         let segments = &path.segments;
         let Some(name) = segments.get(2).filter(|_| segments.len() == 3) else {
             let names: Vec<&str> = stdlib::PRIMITIVES.iter().map(|(n, _)| *n).collect();
@@ -185,7 +191,7 @@ impl Workspace {
         self.bind_primitive(module, &alias, file, item.span);
     }
 
-    pub(super) fn std_module(&self, name: &str) -> Option<usize> {
+    pub(super) fn std_module(&self, name: &str) -> Option<ModuleId> {
         self.std_modules
             .iter()
             .copied()
