@@ -19,7 +19,7 @@ pub mod test_item;
 pub mod test_spec;
 pub mod tree;
 
-use crate::check::scope::ModuleId;
+use crate::check::scope::{ItemKind, ModuleId};
 use crate::diag::Diagnostic;
 use crate::routine::Routine;
 use scope::Workspace;
@@ -62,10 +62,10 @@ pub fn check_module(ws: &mut Workspace, module: ModuleId) -> Vec<Routine> {
 /// Checks every item a module defines; returns its routines and its tests (those that checked
 /// cleanly).
 pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>, Vec<TestSpec>) {
-    let definitions: Vec<(String, String)> = ws.modules[module]
+    let definitions: Vec<(Option<ItemKind>, String)> = ws.modules[module]
         .definitions
         .iter()
-        .map(|d| (d.kind.name.clone(), d.name.name.clone()))
+        .map(|d| (ItemKind::of(&d.kind.name), d.name.name.clone()))
         .collect();
     let mut routines = Vec::new();
     let mut tests = Vec::new();
@@ -74,33 +74,36 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
             continue;
         };
         let mut diags: Vec<Diagnostic> = Vec::new();
-        match kind.as_str() {
-            "routine" => {
+        let Some(kind) = kind else {
+            continue;
+        };
+        match kind {
+            ItemKind::Routine => {
                 if let Some(r) = finish_routine(ws, &node) {
                     routines.push(r);
                 }
             }
-            "controller" => {
+            ItemKind::Controller => {
                 controller::read_controller(&node, &mut diags);
             }
-            "tool" => {
+            ItemKind::Tool => {
                 equipment::read_tool(&node, &mut diags);
             }
-            "cell" => {
+            ItemKind::Cell => {
                 equipment::read_cell(&node, &mut diags);
             }
-            "terrain" => {
+            ItemKind::Terrain => {
                 terrain::read_terrain(&node, &mut diags);
             }
-            "model" => {
+            ItemKind::Model => {
                 terrain::read_model(&node, &mut diags);
             }
-            "test" => {
+            ItemKind::Test => {
                 if let Some(test) = test_item::read_test(ws, &node) {
                     tests.push(test);
                 }
             }
-            "calibration" => {
+            ItemKind::Calibration => {
                 calibration::read_calibration(ws, &node);
             }
             _ => {}
@@ -113,9 +116,7 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
 /// Names of the routines a module defines, in order.
 pub fn routine_names(ws: &Workspace, module: ModuleId) -> Vec<String> {
     ws.modules[module]
-        .definitions
-        .iter()
-        .filter(|d| d.kind.name == "routine")
-        .map(|d| d.name.name.clone())
+        .names_of(ItemKind::Routine)
+        .map(str::to_owned)
         .collect()
 }

@@ -14,7 +14,7 @@ use crate::calibrate::error::CalibrateError;
 use crate::calibrate::{self, Options, Progress};
 use crate::check::calibration::read_calibration;
 use crate::check::flags::attempt;
-use crate::check::scope::Workspace;
+use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::has_errors;
 use crate::pipeline;
 use indicatif::ProgressBar;
@@ -48,10 +48,8 @@ pub fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
         ));
     }
     let names: Vec<String> = ws.modules[checked.module]
-        .definitions
-        .iter()
-        .filter(|d| d.kind.name == "calibration")
-        .map(|d| d.name.name.clone())
+        .names_of(ItemKind::Calibration)
+        .map(str::to_owned)
         .collect();
     let name = super::load::choose(&names, args.calibration.as_deref(), "calibration", file)
         .map_err(Failure::usage)?

@@ -4,7 +4,7 @@ use super::Output;
 use super::args::{CheckArgs, CheckFormat};
 use super::failure::{Code, Failure, Outcome};
 use super::render::{render_text, to_json};
-use crate::check::scope::Workspace;
+use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
@@ -28,11 +28,7 @@ pub fn run(args: &CheckArgs, output: Output) -> Outcome {
             }
         };
         routine_count += crate::check::routine_names(&ws, checked.module).len();
-        test_count += ws.modules[checked.module]
-            .definitions
-            .iter()
-            .filter(|d| d.kind.name == "test")
-            .count();
+        test_count += ws.modules[checked.module].names_of(ItemKind::Test).count();
         for routine in &checked.routines {
             if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
                 ws.diagnostics.push(diag);

@@ -26,17 +26,59 @@ mod resolve;
 mod uses;
 
 /// The kinds of item the language knows; `defaults` is the stdlib's own.
-pub const KINDS: &[&str] = &[
-    "controller",
-    "routine",
-    "terrain",
-    "tool",
-    "cell",
-    "test",
-    "model",
-    "calibration",
-    "defaults",
-];
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ItemKind {
+    Controller,
+    Routine,
+    Terrain,
+    Tool,
+    Cell,
+    Test,
+    Model,
+    Calibration,
+    Defaults,
+}
+
+impl ItemKind {
+    pub const ALL: [ItemKind; 9] = [
+        ItemKind::Controller,
+        ItemKind::Routine,
+        ItemKind::Terrain,
+        ItemKind::Tool,
+        ItemKind::Cell,
+        ItemKind::Test,
+        ItemKind::Model,
+        ItemKind::Calibration,
+        ItemKind::Defaults,
+    ];
+
+    /// The keyword that starts the item (`routine`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ItemKind::Controller => "controller",
+            ItemKind::Routine => "routine",
+            ItemKind::Terrain => "terrain",
+            ItemKind::Tool => "tool",
+            ItemKind::Cell => "cell",
+            ItemKind::Test => "test",
+            ItemKind::Model => "model",
+            ItemKind::Calibration => "calibration",
+            ItemKind::Defaults => "defaults",
+        }
+    }
+
+    pub fn of(keyword: &str) -> Option<ItemKind> {
+        ItemKind::ALL.into_iter().find(|k| k.name() == keyword)
+    }
+
+    /// The kinds a script may define (`defaults` is the stdlib's).
+    fn in_scripts() -> impl Iterator<Item = &'static str> {
+        ItemKind::ALL
+            .into_iter()
+            .filter(|k| *k != ItemKind::Defaults)
+            .map(ItemKind::name)
+    }
+}
 
 /// Built-in roots a controller derives from.
 pub const CONTROLLER_TYPES: &[&str] = &["raic", "impedance"];
@@ -85,6 +127,14 @@ enum Binding {
 impl Module {
     pub fn definition(&self, name: &str) -> Option<&ast::Definition> {
         self.by_name.get(name).map(|&i| &self.definitions[i])
+    }
+
+    /// The names of the module's items of `kind`, in the order written.
+    pub fn names_of(&self, kind: ItemKind) -> impl Iterator<Item = &str> {
+        self.definitions
+            .iter()
+            .filter(move |d| ItemKind::of(&d.kind.name) == Some(kind))
+            .map(|d| d.name.name.as_str())
     }
 }
 
@@ -184,20 +234,14 @@ impl Workspace {
     }
 
     fn add_definition(&mut self, module: ModuleId, def: ast::Definition) {
-        if !KINDS.contains(&def.kind.name.as_str())
-            || (def.kind.name == "defaults" && !self.modules[module].is_std)
-        {
+        let kind = ItemKind::of(&def.kind.name);
+        if kind.is_none() || (kind == Some(ItemKind::Defaults) && !self.modules[module].is_std) {
             let mut diag = Diagnostic::error(def.kind.span, format!("unknown item kind `{}`", def.kind.name))
                 .with_label("not an item kind");
-            let kinds = KINDS.iter().copied().filter(|k| *k != "defaults");
-            if let Some(s) = suggest(&def.kind.name, kinds) {
+            if let Some(s) = suggest(&def.kind.name, ItemKind::in_scripts()) {
                 diag = diag.with_hint(format!("did you mean `{s}`?"));
             } else {
-                let kinds: Vec<String> = KINDS
-                    .iter()
-                    .filter(|k| **k != "defaults")
-                    .map(|k| format!("`{k}`"))
-                    .collect();
+                let kinds: Vec<String> = ItemKind::in_scripts().map(|k| format!("`{k}`")).collect();
                 diag = diag.with_hint(format!("items are {}", kinds.join(", ")));
             }
             self.diagnostics.push(diag);
