@@ -8,6 +8,7 @@ use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
+use rayon::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -19,6 +20,7 @@ pub fn run(args: &CheckArgs, output: Output) -> Outcome {
     let mut routine_count = 0;
     let mut test_count = 0;
     let mut io_errors = Vec::new();
+    let mut routines = Vec::new();
     for path in &files {
         let checked = match pipeline::check_file(&mut ws, path) {
             Ok(checked) => checked,
@@ -29,12 +31,15 @@ pub fn run(args: &CheckArgs, output: Output) -> Outcome {
         };
         routine_count += crate::check::routine_names(&ws, checked.module).len();
         test_count += ws.modules[checked.module].names_of(ItemKind::Test).count();
-        for routine in &checked.routines {
-            if let Err(diag) = pipeline::compile_and_preflight(routine, &HOME) {
-                ws.diagnostics.push(diag);
-            }
-        }
+        routines.extend(checked.routines);
     }
+    // Compile and preflight every routine that checked, in parallel (the checker's workspace is
+    // single-threaded; routines are plain data).
+    let refusals: Vec<Diagnostic> = routines
+        .par_iter()
+        .filter_map(|routine| pipeline::compile_and_preflight(routine, &HOME).err())
+        .collect();
+    ws.diagnostics.extend(refusals);
     let taken = std::mem::take(&mut ws.diagnostics);
     let diagnostics = sorted(&ws, taken);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count() + io_errors.len();
