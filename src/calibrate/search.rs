@@ -28,7 +28,7 @@ pub(super) struct Evaluator<'a> {
 impl Evaluator<'_> {
     /// `cells` for each candidate's values (SI): per candidate its outcomes, `None` when
     /// interrupted.
-    pub fn outcomes(&self, cells: &[usize], candidates: &[Vec<f64>]) -> Vec<Option<Vec<CellOutcome>>> {
+    pub(super) fn outcomes(&self, cells: &[usize], candidates: &[Vec<f64>]) -> Vec<Option<Vec<CellOutcome>>> {
         let c = self.calibration;
         let terrains: Vec<Vec<_>> = candidates
             .iter()

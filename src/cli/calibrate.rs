@@ -33,7 +33,7 @@ impl Progress for Bar {
     }
 }
 
-pub fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
+pub(super) fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
     // Caught from the start: Ctrl-C while checking still ends in exit 130.
     let interrupt = interrupt::catch();
     let file = &args.file;

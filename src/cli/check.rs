@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
 
-pub fn run(args: &CheckArgs, output: Output) -> Outcome {
+pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     let paths = &args.paths;
     let files = pipeline::collect_scripts(paths)
         .map_err(|err| Failure::user(format!("cannot read {}: {err}", describe(paths))))?;

@@ -9,7 +9,7 @@ use crate::check::flags;
 use crate::check::scope::Workspace;
 use crate::emulate::{Emulator, EmulatorOptions};
 
-pub fn run(args: &EmulateArgs) -> Outcome {
+pub(super) fn run(args: &EmulateArgs) -> Outcome {
     let (bind, seed) = (args.bind, args.seed);
     let mut ws = Workspace::new();
     let terrain = flags::terrain(&mut ws, None, "--terrain", &args.terrain)

@@ -19,14 +19,14 @@ use crate::trajectory::Trajectory;
 use std::path::Path;
 
 /// A checked file and the routine chosen from it.
-pub struct Loaded {
+pub(super) struct Loaded {
     pub ws: Workspace,
     pub module: ModuleId,
     pub routine: Routine,
 }
 
 /// Reads, checks and selects.
-pub fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failure> {
+pub(super) fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failure> {
     let mut ws = Workspace::new();
     let checked = pipeline::check_file(&mut ws, file)
         .map_err(|err| Failure::user(format!("cannot read `{}`: {err}", file.display())))?;
@@ -47,20 +47,20 @@ pub fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failure> {
 
 impl Loaded {
     /// `--terrain TEXT` (`flag` names it in messages: `--terrain (value 2)` in a list).
-    pub fn terrain(&mut self, flag: &str, text: &str) -> Result<Terrain, Failure> {
+    pub(super) fn terrain(&mut self, flag: &str, text: &str) -> Result<Terrain, Failure> {
         flags::terrain(&mut self.ws, Some(self.module), flag, text)
             .map_err(|diags| flag_failure(&self.ws.sources, diags, flag, text, "terrain"))
     }
 
     /// `--controller TEXT`.
-    pub fn controller(&mut self, text: &str) -> Result<Controller, Failure> {
+    pub(super) fn controller(&mut self, text: &str) -> Result<Controller, Failure> {
         flags::controller(&mut self.ws, Some(self.module), text)
             .map_err(|diags| flag_failure(&self.ws.sources, diags, "--controller", text, "controller"))
     }
 
     /// The routine compiled; preflight's refusal, if any, printed as a warning (`plan` and `plot`
     /// show a motion preflight refuses: seeing it is how one finds out why).
-    pub fn compile_showing_preflight(&self, output: Output) -> Result<Trajectory, Failure> {
+    pub(super) fn compile_showing_preflight(&self, output: Output) -> Result<Trajectory, Failure> {
         let trajectory = pipeline::compile_routine(&self.routine)
             .map_err(|diag| Failure::diagnostics(Code::User, &self.ws.sources, vec![diag]))?;
         if let Err(diag) = pipeline::preflight_routine(&self.routine, trajectory.clone(), &HOME) {
@@ -74,13 +74,13 @@ impl Loaded {
     }
 
     /// The routine's file as the checker read it (not a second read of the file).
-    pub fn source_text(&self) -> String {
+    pub(super) fn source_text(&self) -> String {
         self.ws.sources.get(self.routine.span.file).text.clone()
     }
 }
 
 /// A flag that does not resolve or check: the command line is wrong (exit 2).
-pub fn flag_failure(
+pub(super) fn flag_failure(
     sources: &SourceMap,
     diagnostics: Vec<Diagnostic>,
     flag: &str,
@@ -94,7 +94,7 @@ pub fn flag_failure(
     }
 }
 
-pub fn select<'a>(
+pub(super) fn select<'a>(
     routines: &'a [Routine],
     names: &[String],
     wanted: Option<&str>,
@@ -109,7 +109,7 @@ pub fn select<'a>(
 
 /// The item of `kind` a command runs: `wanted` (`--KIND NAME`) if the file defines it, or the
 /// file's only one; otherwise a message saying what the file has.
-pub fn choose<'a>(
+pub(super) fn choose<'a>(
     names: &'a [String],
     wanted: Option<&'a str>,
     kind: &str,

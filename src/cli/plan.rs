@@ -7,7 +7,7 @@ use super::{Output, load};
 use crate::trajectory::Trajectory;
 use std::io::Write;
 
-pub fn run(args: &PlanArgs, output: Output) -> Outcome {
+pub(super) fn run(args: &PlanArgs, output: Output) -> Outcome {
     let loaded = load::routine(&args.file, args.routine.as_deref())?;
     let trajectory = loaded.compile_showing_preflight(output)?;
     let text = match args.format {
@@ -26,7 +26,7 @@ pub fn run(args: &PlanArgs, output: Output) -> Outcome {
 
 /// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of `shovel plan`: every number at full round-trip
 /// precision (Rust prints the shortest decimal that reads back to the same f64), qw ≥ 0.
-pub fn to_csv(trajectory: &Trajectory) -> String {
+pub(super) fn to_csv(trajectory: &Trajectory) -> String {
     let mut out = String::with_capacity(trajectory.len() * 120);
     out.push_str("t,x,y,z,qx,qy,qz,qw,phase\n");
     for row in rows(trajectory) {
@@ -37,7 +37,7 @@ pub fn to_csv(trajectory: &Trajectory) -> String {
 }
 
 /// The same fields as an array of objects.
-pub fn to_json(trajectory: &Trajectory) -> String {
+pub(super) fn to_json(trajectory: &Trajectory) -> String {
     let rows: Vec<serde_json::Value> = rows(trajectory)
         .map(|row| {
             let [t, x, y, z, qx, qy, qz, qw] = row.numbers;

@@ -9,7 +9,7 @@ use super::{Output, load};
 use crate::plot::{self, Input, PlotError};
 use std::path::Path;
 
-pub fn run(args: &PlotArgs, output: Output) -> Outcome {
+pub(super) fn run(args: &PlotArgs, output: Output) -> Outcome {
     let (file, routine) = (args.file.as_path(), args.routine.as_deref());
     let svg = match plot::input_kind(file) {
         Ok(Input::Recording) => {

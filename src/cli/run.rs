@@ -14,7 +14,7 @@ use crate::run::Ending;
 use crate::run::robot::{RobotError, RobotRequest, RobotTrial, run_on_robot};
 use crate::source::SourceMap;
 
-pub fn run(request: &RunArgs) -> Outcome {
+pub(super) fn run(request: &RunArgs) -> Outcome {
     let loaded = load::routine(&request.file, request.routine.as_deref())?;
     let config = match &request.config {
         Some(path) => RobotConfig::load(path).map_err(|error| {

@@ -15,7 +15,7 @@ use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
 use crate::run::simulate::{Pace, simulate_trial};
 
-pub fn run(request: &SimArgs) -> Outcome {
+pub(super) fn run(request: &SimArgs) -> Outcome {
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
     let terrain = loaded.terrain("--terrain", &request.terrain)?;
     if let Some(text) = &request.controller {

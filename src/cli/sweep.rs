@@ -23,7 +23,7 @@ use crate::sweep::{self, FIGURE_FILE, figure, grid, settings, svg};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
-pub fn run(args: &SweepArgs, output: Output) -> Outcome {
+pub(super) fn run(args: &SweepArgs, output: Output) -> Outcome {
     match &args.command {
         Some(SweepCommand::Merge { dirs, out }) => run_merge(dirs, out.as_deref()),
         None => run_sweep(args, output),

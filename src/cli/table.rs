@@ -3,7 +3,7 @@
 use crate::run::metrics::{Spread, Summary, TrialMetrics};
 
 /// `trials` must not be empty; `origin` ends the heading (`from seed 0`, `on 127.0.0.1`).
-pub fn metrics(trials: &[TrialMetrics], origin: &str) -> String {
+pub(super) fn metrics(trials: &[TrialMetrics], origin: &str) -> String {
     let s = Summary::of(trials);
     let Some(first) = trials.first() else {
         return String::new();

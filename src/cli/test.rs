@@ -18,7 +18,7 @@ use crate::source::SourceMap;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-pub fn run(args: &TestArgs, _output: Output) -> Outcome {
+pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
     let started = Instant::now();
     let files = pipeline::collect_scripts(&args.paths)
         .map_err(|err| Failure::user(format!("cannot read the paths given: {err}")))?;

@@ -24,7 +24,7 @@ pub(crate) enum CuttingMotion {
 }
 
 impl CuttingMotion {
-    pub fn plan(routine: &Routine, points: &PdsPoints) -> Result<Self, CompileError> {
+    pub(crate) fn plan(routine: &Routine, points: &PdsPoints) -> Result<Self, CompileError> {
         let curve = routine.dive.map_or(0.0, |dive| dive.curve);
         match routine.drag {
             Some(drag) if curve > 0.0 && drag.length > 0.0 => Ok(CuttingMotion::Dive(DiveMotion::new(
@@ -39,7 +39,7 @@ impl CuttingMotion {
     }
 
     /// Index of the first sample labelled `drag` (= [`Self::end`] without a drag).
-    pub fn drag_start(&self) -> usize {
+    pub(crate) fn drag_start(&self) -> usize {
         match self {
             CuttingMotion::Pds(pds) => pds.drag_start(),
             CuttingMotion::Dive(dive) => dive.drag_start(),
@@ -47,14 +47,14 @@ impl CuttingMotion {
     }
 
     /// Index of the last sample, at rest at p_de: the sample at t2.
-    pub fn end(&self) -> usize {
+    pub(crate) fn end(&self) -> usize {
         match self {
             CuttingMotion::Pds(pds) => pds.end(),
             CuttingMotion::Dive(dive) => dive.end(),
         }
     }
 
-    pub fn at(&self, k: usize) -> PathPoint {
+    pub(crate) fn at(&self, k: usize) -> PathPoint {
         match self {
             CuttingMotion::Pds(pds) => pds.at(k),
             CuttingMotion::Dive(dive) => dive.at(k),

@@ -222,7 +222,7 @@ pub(crate) struct DiveMotion {
 
 impl DiveMotion {
     /// `curve` = s > 0; the routine has a drag of positive length.
-    pub fn new(
+    pub(crate) fn new(
         routine: &Routine,
         points: &PdsPoints,
         curve: f64,
@@ -251,15 +251,15 @@ impl DiveMotion {
     }
 
     /// Index of the first sample past the penetrate share of the arc length.
-    pub fn drag_start(&self) -> usize {
+    pub(crate) fn drag_start(&self) -> usize {
         self.drag_start
     }
 
-    pub fn end(&self) -> usize {
+    pub(crate) fn end(&self) -> usize {
         self.profile.periods()
     }
 
-    pub fn at(&self, k: usize) -> PathPoint {
+    pub(crate) fn at(&self, k: usize) -> PathPoint {
         self.path.point_at(self.profile.distance_at(k))
     }
 }

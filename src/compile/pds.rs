@@ -68,7 +68,7 @@ pub(crate) struct PdsMotion {
 }
 
 impl PdsMotion {
-    pub fn new(routine: &Routine, points: PdsPoints) -> Result<Self, CompileError> {
+    pub(crate) fn new(routine: &Routine, points: PdsPoints) -> Result<Self, CompileError> {
         let accel = routine.cell.linear_accel;
         let penetration = SpeedProfile::rest_to_rest(
             "penetration",
@@ -89,16 +89,16 @@ impl PdsMotion {
     }
 
     /// Index of the first drag sample (the one at rest at p_ds).
-    pub fn drag_start(&self) -> usize {
+    pub(crate) fn drag_start(&self) -> usize {
         self.penetration.periods()
     }
 
     /// Index of the last sample (at p_de).
-    pub fn end(&self) -> usize {
+    pub(crate) fn end(&self) -> usize {
         self.penetration.periods() + self.drag.periods()
     }
 
-    pub fn at(&self, k: usize) -> PathPoint {
+    pub(crate) fn at(&self, k: usize) -> PathPoint {
         let n1 = self.penetration.periods();
         let position = if k <= n1 {
             let f = fraction(self.penetration.distance_at(k), self.penetration.length());

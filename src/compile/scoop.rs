@@ -35,7 +35,7 @@ pub(crate) struct ScoopRotation {
 impl ScoopRotation {
     /// `edge` is the primitive's edge position at t2 (before any modifier translation),
     /// `path_pitch` the path's pitch there and `offset` the modifiers' summed offset at t2.
-    pub fn new(
+    pub(super) fn new(
         routine: &Routine,
         edge: &Vector3<f64>,
         path_pitch: f64,
@@ -68,7 +68,7 @@ impl ScoopRotation {
         })
     }
 
-    pub fn periods(&self) -> usize {
+    pub(super) fn periods(&self) -> usize {
         self.profile.periods()
     }
 
@@ -83,7 +83,7 @@ impl ScoopRotation {
     }
 
     /// The tool pose `k` periods after t2.
-    pub fn at(&self, k: usize) -> Pose {
+    pub(super) fn at(&self, k: usize) -> Pose {
         let sigma = self.progress(k);
         let remaining = 1.0 - sigma;
         let offset = self.unwind * remaining;
@@ -94,11 +94,11 @@ impl ScoopRotation {
     }
 
     /// The edge at t3, at the closed attitude.
-    pub fn end_edge(&self) -> Vector3<f64> {
+    pub(super) fn end_edge(&self) -> Vector3<f64> {
         self.pivot_world - rotation_ypr(self.heading, self.close_pitch, 0.0) * self.pivot_local
     }
 
-    pub fn closed_attitude(&self) -> UnitQuaternion<f64> {
+    pub(super) fn closed_attitude(&self) -> UnitQuaternion<f64> {
         rotation_ypr(self.heading, self.close_pitch, 0.0)
     }
 }
@@ -128,7 +128,7 @@ pub(crate) struct Lift {
 
 impl Lift {
     /// From the end of `rotation`; an error if the rotation already ends at the lift height.
-    pub fn new(routine: &Routine, rotation: &ScoopRotation) -> Result<Self, CompileError> {
+    pub(super) fn new(routine: &Routine, rotation: &ScoopRotation) -> Result<Self, CompileError> {
         let start = rotation.end_edge();
         check_rotation_height(routine, start.z)?;
         let target = routine.start.entry.z + routine.scoop.lift;
@@ -146,12 +146,12 @@ impl Lift {
         })
     }
 
-    pub fn periods(&self) -> usize {
+    pub(super) fn periods(&self) -> usize {
         self.profile.periods()
     }
 
     /// The pose `k` periods after t3; exactly h above p at the end.
-    pub fn at(&self, k: usize) -> Pose {
+    pub(super) fn at(&self, k: usize) -> Pose {
         let length = self.profile.length();
         let f = if length > 0.0 {
             self.profile.distance_at(k) / length

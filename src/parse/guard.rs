@@ -10,14 +10,14 @@ use crate::diag::Diagnostic;
 use crate::source::{FileId, Span};
 
 /// Most `(` and `{` open at once.
-pub const MAX_NESTING: usize = 512;
+pub(super) const MAX_NESTING: usize = 512;
 
 /// Most tokens in one expression (between `,`, `;`, `{` and `}` outside parentheses). A tree is
 /// never deeper than its token count, so this bounds the depth of operator chains.
-pub const MAX_EXPRESSION_TOKENS: usize = 2000;
+pub(super) const MAX_EXPRESSION_TOKENS: usize = 2000;
 
 /// The first place where a limit is exceeded, as a diagnostic.
-pub fn check(file: FileId, tokens: &[(Token<'_>, SimpleSpan)]) -> Option<Diagnostic> {
+pub(super) fn check(file: FileId, tokens: &[(Token<'_>, SimpleSpan)]) -> Option<Diagnostic> {
     let mut depth = 0usize;
     let mut parens = 0usize;
     let mut run = 0usize;

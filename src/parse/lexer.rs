@@ -17,7 +17,7 @@ use crate::source::{FileId, Span};
 
 /// One token. Identifiers and numbers borrow their text from the source.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Token<'src> {
+pub(super) enum Token<'src> {
     Ident(&'src str),
     /// A number as written (`12`, `0.25`, `1e-3`); the lexer checked that it is a finite `f64`.
     Number(&'src str),
@@ -101,7 +101,7 @@ impl fmt::Display for Token<'_> {
 }
 
 /// What the lexer hands the parser.
-pub struct Lexed<'src> {
+pub(super) struct Lexed<'src> {
     pub tokens: Vec<(Token<'src>, SimpleSpan)>,
     pub errors: Vec<Diagnostic>,
     /// Set when a string or block comment ran to the end of the file: the parser's complaints
@@ -110,7 +110,7 @@ pub struct Lexed<'src> {
 }
 
 /// Splits `text` into tokens. Never fails; problems are collected in [`Lexed::errors`].
-pub fn lex(file: FileId, text: &str) -> Lexed<'_> {
+pub(super) fn lex(file: FileId, text: &str) -> Lexed<'_> {
     let mut lexer = Lexer {
         file,
         text,

@@ -36,7 +36,7 @@ impl Ctx {
     /// The AST span of a chumsky span. chumsky gives a parser that consumed nothing the range
     /// from the next token's start to the previous token's end, which is inverted; such a span
     /// becomes the empty span just after the previous token.
-    pub fn span(self, span: SimpleSpan) -> Span {
+    pub(super) fn span(self, span: SimpleSpan) -> Span {
         let (start, end) = (span.start, span.end);
         Span::new(self.file, if start > end { end..end } else { start..end })
     }

@@ -28,30 +28,30 @@ pub(super) struct Custom {
 }
 
 impl Custom {
-    pub fn new(message: impl Into<String>) -> Self {
+    pub(super) fn new(message: impl Into<String>) -> Self {
         Custom {
             message: message.into(),
             ..Custom::default()
         }
     }
 
-    pub fn hint(mut self, hint: impl Into<String>) -> Self {
+    pub(super) fn hint(mut self, hint: impl Into<String>) -> Self {
         self.hints.push(hint.into());
         self
     }
 
-    pub fn label(mut self, label: impl Into<String>) -> Self {
+    pub(super) fn label(mut self, label: impl Into<String>) -> Self {
         self.label = label.into();
         self
     }
 
-    pub fn at_eof(mut self, at_eof: bool) -> Self {
+    pub(super) fn at_eof(mut self, at_eof: bool) -> Self {
         self.at_eof = at_eof;
         self
     }
 
     /// As a chumsky error at `span`.
-    pub fn at<'t, 's>(self, span: SimpleSpan) -> Error<'t, 's> {
+    pub(super) fn at<'t, 's>(self, span: SimpleSpan) -> Error<'t, 's> {
         Rich::custom(span, self)
     }
 }

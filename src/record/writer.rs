@@ -44,7 +44,7 @@ const IDLE: Duration = Duration::from_millis(1);
     clippy::large_enum_variant,
     reason = "boxing the tick would allocate on the tick path; the ring's slots are preallocated"
 )]
-pub enum Item {
+pub(super) enum Item {
     Tick(TickRecord),
     Event {
         tick: u64,
@@ -61,7 +61,7 @@ pub enum Item {
 
 /// What the writer thread reports when it has finished the file.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Written {
+pub(super) struct Written {
     /// Messages per channel, indexed by [`Channel::index`].
     pub messages: [u64; Channel::COUNT],
     pub ticks: u64,
@@ -69,7 +69,7 @@ pub struct Written {
 }
 
 /// The writer thread's state: the open MCAP writer and its scratch buffers.
-pub struct Sink {
+pub(super) struct Sink {
     path: PathBuf,
     mcap: mcap::Writer<BufWriter<File>>,
     channel_ids: [u16; Channel::COUNT],
@@ -87,7 +87,7 @@ pub struct Sink {
 impl Sink {
     /// Creates the file and writes everything that precedes the first message: the header,
     /// the `shovel` metadata record, the schemas and channels.
-    pub fn create(path: &Path, info: &RunInfo) -> Result<Sink, RecordError> {
+    pub(super) fn create(path: &Path, info: &RunInfo) -> Result<Sink, RecordError> {
         let header_error = |source| RecordError::Header {
             path: path.to_owned(),
             source,
@@ -144,7 +144,7 @@ impl Sink {
 
     /// The thread's body: drain the ring until [`Item::End`] (or until the recorder is gone and
     /// the ring is empty), then finish the file.
-    pub fn run(mut self, mut items: Consumer<Item>) -> Result<Written, RecordError> {
+    pub(super) fn run(mut self, mut items: Consumer<Item>) -> Result<Written, RecordError> {
         loop {
             match items.pop() {
                 Ok(Item::End) => break,

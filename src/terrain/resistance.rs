@@ -41,15 +41,15 @@ pub const REGULARISATION_SPEED: f64 = 1e-3;
 
 /// Generic RFT coefficients (dimensionless shares of ζ), Li, Zhang & Goldman, Science 2013.
 mod generic {
-    pub const A00: f64 = 0.206;
-    pub const A10: f64 = 0.169;
-    pub const B11: f64 = 0.212;
-    pub const B01: f64 = 0.358;
-    pub const BM11: f64 = 0.055;
-    pub const C11: f64 = -0.124;
-    pub const C01: f64 = 0.253;
-    pub const CM11: f64 = 0.007;
-    pub const D10: f64 = 0.088;
+    pub(super) const A00: f64 = 0.206;
+    pub(super) const A10: f64 = 0.169;
+    pub(super) const B11: f64 = 0.212;
+    pub(super) const B01: f64 = 0.358;
+    pub(super) const BM11: f64 = 0.055;
+    pub(super) const C11: f64 = -0.124;
+    pub(super) const C01: f64 = 0.253;
+    pub(super) const CM11: f64 = 0.007;
+    pub(super) const D10: f64 = 0.088;
 }
 
 /// RFT stress shares (α_x, α_z) for plate angle β and intrusion angle γ, given as sines and

@@ -8,26 +8,26 @@ use crate::terrain::{TerrainModel, WrenchParts};
 use nalgebra::{Vector3, Vector6};
 use std::f64::consts::PI;
 
-pub const DT: f64 = 0.002;
+pub(super) const DT: f64 = 0.002;
 
 /// `std::cell::lab`.
-pub fn lab_cell() -> Cell {
+pub(super) fn lab_cell() -> Cell {
     crate::compile::test_routines::stdlib_equipment().0
 }
 
 /// `std::tools::scoop`.
-pub fn scoop() -> Tool {
+pub(super) fn scoop() -> Tool {
     crate::compile::test_routines::stdlib_equipment().1
 }
 
 /// A stdlib terrain (`std::terrains::NAME`).
-pub fn stdlib(name: &str) -> Terrain {
+pub(super) fn stdlib(name: &str) -> Terrain {
     crate::check::terrain::stdlib_terrain(name).unwrap_or_else(|| panic!("std::terrains::{name}"))
 }
 
 /// A material of `std::literature` with the literature's model constants: what mechanism tests
 /// use, so that a re-fit of the shipped terrains does not move what they state.
-pub fn literature(name: &str) -> Terrain {
+pub(super) fn literature(name: &str) -> Terrain {
     let mut ws = crate::check::scope::Workspace::new();
     ws.std_item("literature", name)
         .and_then(|node| crate::check::terrain::read_terrain(&node, &mut Vec::new()))
@@ -35,12 +35,12 @@ pub fn literature(name: &str) -> Terrain {
 }
 
 /// The shipped model constants (`std::terrains::granular`).
-pub fn granular() -> Model {
+pub(super) fn granular() -> Model {
     stdlib("pebbles").model
 }
 
 /// Loose dry sand of the FEE worked check, with a measured ζ.
-pub fn sand() -> Material {
+pub(super) fn sand() -> Material {
     Material {
         density: 1500.0,
         friction: 32f64.to_radians(),
@@ -56,7 +56,7 @@ pub fn sand() -> Material {
 }
 
 /// `material` with the shipped model, no obstacles.
-pub fn terrain(material: Material) -> Terrain {
+pub(super) fn terrain(material: Material) -> Terrain {
     Terrain {
         name: "test".into(),
         material,
@@ -67,20 +67,20 @@ pub fn terrain(material: Material) -> Terrain {
     }
 }
 
-pub fn model(terrain: &Terrain, seed: u64) -> TerrainModel {
+pub(super) fn model(terrain: &Terrain, seed: u64) -> TerrainModel {
     TerrainModel::new(terrain, &lab_cell(), &scoop(), seed).expect("valid terrain")
 }
 
 /// Attitude oscillation (amplitude rad, ω rad/s) during penetrate + drag.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Modifiers {
+pub(super) struct Modifiers {
     pub swivel: Option<(f64, f64)>,
     pub twist: Option<(f64, f64)>,
 }
 
 /// Phase boundaries (sample indices) of a [`pds`] sequence.
 #[derive(Debug, Clone, Copy)]
-pub struct Phases {
+pub(super) struct Phases {
     pub drag_start: usize,
     pub scoop_start: usize,
 }
@@ -88,7 +88,7 @@ pub struct Phases {
 /// A paper-like PDS at heading 180° from `entry`: penetrate at attack 150° to `depth` at 2 cm/s,
 /// drag `length` at `drag_speed`, rotate about the shipped scoop's pivot to 30° edge-up at 30°/s
 /// unwinding the oscillations, lift 15 cm at 5 cm/s.
-pub fn pds(
+pub(super) fn pds(
     entry: Vector3<f64>,
     depth: f64,
     length: f64,
@@ -155,7 +155,7 @@ pub fn pds(
 }
 
 /// Runs the model over consecutive poses; returns the wrench and its parts at every step.
-pub fn run(model: &mut TerrainModel, poses: &[Pose]) -> Vec<(Vector6<f64>, WrenchParts)> {
+pub(super) fn run(model: &mut TerrainModel, poses: &[Pose]) -> Vec<(Vector6<f64>, WrenchParts)> {
     poses
         .windows(2)
         .map(|w| {
@@ -166,6 +166,6 @@ pub fn run(model: &mut TerrainModel, poses: &[Pose]) -> Vec<(Vector6<f64>, Wrenc
 }
 
 /// The paper's entry point.
-pub fn entry() -> Vector3<f64> {
+pub(super) fn entry() -> Vector3<f64> {
     Vector3::new(0.62, 0.0, -0.10)
 }

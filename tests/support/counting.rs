@@ -6,7 +6,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-pub struct Counting;
+pub(crate) struct Counting;
 
 thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
@@ -38,13 +38,13 @@ unsafe impl GlobalAlloc for Counting {
 }
 
 /// Allocations this thread has made so far.
-pub fn allocations() -> u64 {
+pub(crate) fn allocations() -> u64 {
     ALLOCATIONS.with(Cell::get)
 }
 
 /// Allocations `f` made on this thread.
 #[allow(dead_code)]
-pub fn allocations_during(f: impl FnOnce()) -> u64 {
+pub(crate) fn allocations_during(f: impl FnOnce()) -> u64 {
     let before = allocations();
     f();
     allocations() - before

@@ -1,7 +1,7 @@
 //! Shared helpers for the integration tests: check a script the way `shovel check` does and
 //! collect its diagnostics; run the `shovel` binary from the repository root; scratch paths.
 
-pub mod counting;
+pub(crate) mod counting;
 
 use shovel::check::scope::Workspace;
 use shovel::diag::Diagnostic;
@@ -10,12 +10,12 @@ use shovel::robot::preflight::HOME;
 use shovel::routine::Routine;
 use std::path::{Path, PathBuf};
 
-pub fn repo() -> PathBuf {
+pub(crate) fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Runs the `shovel` binary from the repository root and waits for it.
-pub fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
+pub(crate) fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_shovel"))
         .args(args)
         .current_dir(repo())
@@ -24,7 +24,7 @@ pub fn shovel<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
 }
 
 /// Starts `shovel` with `args`, sends it Ctrl-C (SIGINT) after `after`, and waits for it.
-pub fn interrupted<S: AsRef<std::ffi::OsStr>>(
+pub(crate) fn interrupted<S: AsRef<std::ffi::OsStr>>(
     args: &[S],
     after: std::time::Duration,
 ) -> std::process::Output {
@@ -46,7 +46,7 @@ pub fn interrupted<S: AsRef<std::ffi::OsStr>>(
 }
 
 /// The ```dig code blocks of a Markdown file, each as its text.
-pub fn dig_examples(markdown: &str) -> Vec<String> {
+pub(crate) fn dig_examples(markdown: &str) -> Vec<String> {
     let mut examples = Vec::new();
     let mut current: Option<String> = None;
     for line in markdown.lines() {
@@ -67,7 +67,7 @@ pub fn dig_examples(markdown: &str) -> Vec<String> {
 }
 
 /// Every `<text>` of an SVG document, trimmed (panics if it is not XML).
-pub fn svg_texts(svg: &str) -> Vec<String> {
+pub(crate) fn svg_texts(svg: &str) -> Vec<String> {
     let doc = roxmltree::Document::parse(svg).expect("the figure is XML");
     doc.descendants()
         .filter(|n| n.has_tag_name("text"))
@@ -75,13 +75,13 @@ pub fn svg_texts(svg: &str) -> Vec<String> {
         .collect()
 }
 
-pub fn text(bytes: &[u8]) -> String {
+pub(crate) fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
 /// A path for one test's output under this suite's scratch folder (`shovel-SUITE-PID`), with
 /// whatever an earlier run left there removed.
-pub fn temp(suite: &str, name: &str) -> PathBuf {
+pub(crate) fn temp(suite: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("shovel-{suite}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(name);
@@ -91,7 +91,7 @@ pub fn temp(suite: &str, name: &str) -> PathBuf {
 }
 
 /// Checks, compiles and preflights every routine of a file, like `shovel check`.
-pub fn check(path: &Path) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
+pub(crate) fn check(path: &Path) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
     let mut ws = Workspace::new();
     let checked =
         pipeline::check_file(&mut ws, path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
@@ -106,7 +106,7 @@ pub fn check(path: &Path) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
 }
 
 /// Checks a script given as text (written to a temporary file so `use` paths work).
-pub fn check_text(name: &str, text: &str) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
+pub(crate) fn check_text(name: &str, text: &str) -> (Workspace, Vec<Routine>, Vec<Diagnostic>) {
     let dir = std::env::temp_dir().join(format!("shovel-test-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(format!("{name}.dig"));
@@ -115,7 +115,7 @@ pub fn check_text(name: &str, text: &str) -> (Workspace, Vec<Routine>, Vec<Diagn
 }
 
 /// The routine of that name, checked, compiled and preflighted without any diagnostic.
-pub fn routine(path: &Path, name: &str) -> Routine {
+pub(crate) fn routine(path: &Path, name: &str) -> Routine {
     let (ws, routines, diagnostics) = check(path);
     assert!(
         diagnostics.is_empty(),
@@ -130,7 +130,7 @@ pub fn routine(path: &Path, name: &str) -> Routine {
 }
 
 /// The stdlib's cell and scoop (`std::cell::lab`, `std::tools::scoop`), as routines get them.
-pub fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Tool) {
+pub(crate) fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Tool) {
     let mut ws = Workspace::new();
     let mut diags = Vec::new();
     let cell = ws
@@ -146,7 +146,7 @@ pub fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Tool) {
 /// The official Python `mcap` reader (`tests/peer/read_recording.py`, installed by `.ci/run`)
 /// reads `path` and finds `ticks` messages on every per-tick channel. Skipped when
 /// `SHOVEL_PYTHON` is not set, unless `SHOVEL_REQUIRE_PEERS` says the peers must run.
-pub fn python_reads_recording(path: &Path, ticks: usize) {
+pub(crate) fn python_reads_recording(path: &Path, ticks: usize) {
     let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
         assert!(
             std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
@@ -175,7 +175,7 @@ pub fn python_reads_recording(path: &Path, ticks: usize) {
 }
 
 /// The emulator with the stdlib's lab cell and scoop on `bind`, free air.
-pub fn lab(bind: std::net::IpAddr) -> shovel::emulate::EmulatorOptions {
+pub(crate) fn lab(bind: std::net::IpAddr) -> shovel::emulate::EmulatorOptions {
     let (cell, tool) = shovel::check::equipment::lab_equipment().expect("the stdlib's lab cell and scoop");
     shovel::emulate::EmulatorOptions::new(bind, cell, tool)
 }

@@ -92,21 +92,21 @@ pub enum LinkError {
 
 /// Indices into [`STATE_VARIABLES`].
 mod at {
-    pub const TIMESTAMP: usize = 0;
-    pub const Q: usize = 1;
-    pub const QD: usize = 2;
-    pub const TCP_POSE: usize = 3;
-    pub const TCP_FORCE: usize = 4;
-    pub const TARGET_Q: usize = 5;
-    pub const ROBOT_MODE: usize = 6;
-    pub const SAFETY_MODE: usize = 7;
-    pub const SAFETY_BITS: usize = 8;
-    pub const RUNTIME: usize = 9;
-    pub const ROBOT_STATUS: usize = 10;
-    pub const SPEED_SCALING: usize = 11;
-    pub const SPEED_FRACTION: usize = 12;
-    pub const PROGRAM_STATE: usize = 13;
-    pub const APPLIED_SEQUENCE: usize = 14;
+    pub(super) const TIMESTAMP: usize = 0;
+    pub(super) const Q: usize = 1;
+    pub(super) const QD: usize = 2;
+    pub(super) const TCP_POSE: usize = 3;
+    pub(super) const TCP_FORCE: usize = 4;
+    pub(super) const TARGET_Q: usize = 5;
+    pub(super) const ROBOT_MODE: usize = 6;
+    pub(super) const SAFETY_MODE: usize = 7;
+    pub(super) const SAFETY_BITS: usize = 8;
+    pub(super) const RUNTIME: usize = 9;
+    pub(super) const ROBOT_STATUS: usize = 10;
+    pub(super) const SPEED_SCALING: usize = 11;
+    pub(super) const SPEED_FRACTION: usize = 12;
+    pub(super) const PROGRAM_STATE: usize = 13;
+    pub(super) const APPLIED_SEQUENCE: usize = 14;
 }
 
 pub struct Link {

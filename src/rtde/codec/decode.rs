@@ -145,10 +145,10 @@ pub(crate) struct TextParts<'a> {
 }
 
 impl TextParts<'_> {
-    pub fn message(&self) -> String {
+    pub(crate) fn message(&self) -> String {
         String::from_utf8_lossy(self.message).into_owned()
     }
-    pub fn source(&self) -> String {
+    pub(crate) fn source(&self) -> String {
         String::from_utf8_lossy(self.source).into_owned()
     }
 }
