@@ -395,7 +395,7 @@ fn check_cartesian(samples: &[Sample], cell: &Cell) -> Result<(), Failure> {
 mod tests {
     use super::*;
     use crate::geometry::pose;
-    use std::f64::consts::PI;
+    use std::f64::consts::{PI, TAU};
 
     fn stdlib() -> (Cell, Tool) {
         crate::compile::test_routines::stdlib_equipment()
@@ -419,6 +419,67 @@ mod tests {
                 phase: Phase::Drag,
             })
             .collect()
+    }
+
+    /// HOME is the UR5e's upright pose: shoulder lifted a quarter turn, forearm level, wrist
+    /// pointing the flange down, so the flange sits in front of the base and above it.
+    #[test]
+    fn home_is_the_upright_pose_with_the_flange_pointing_down() {
+        let flange = ur5e::forward(&HOME);
+        let out = flange.rotation * Vector3::z();
+        assert!((out.z + 1.0).abs() < 1e-9, "the flange faces down: {out}");
+        let p = flange.translation.vector;
+        assert!(p.z > 0.0, "above the base: {p}");
+        assert!(
+            p.x.abs() > 0.3 || p.y.abs() > 0.3,
+            "reaching out from the base: {p}"
+        );
+        // Joint 2 at −π/2 lifts the upper arm; the opposite sign would put it below the base.
+        let mut lowered = HOME;
+        lowered[1] = -lowered[1];
+        assert!(ur5e::forward(&lowered).translation.vector.z < p.z - 0.3);
+    }
+
+    /// A step too big for the fast path (more than SMALL_STEP, less than a branch switch) is
+    /// solved in full and continues on the branch nearest the last joints.
+    #[test]
+    fn a_step_beyond_the_fast_path_stays_on_the_nearest_branch() {
+        let tool = scoop();
+        let mut cell = lab();
+        cell.joint_speed = 1e3;
+        let start = HOME;
+        // The scoop pose the HOME joints hold, then the same pose turned 0.3 rad about the base.
+        let tcp = ur5e::forward(&start) * tool.flange.inverse();
+        let turn = nalgebra::Isometry3::rotation(Vector3::z() * 0.3);
+        let samples = [
+            Sample {
+                t: 0.0,
+                pose: tcp,
+                phase: Phase::Drag,
+            },
+            Sample {
+                t: DT,
+                pose: turn * tcp,
+                phase: Phase::Drag,
+            },
+        ];
+        let passed = follow_branch(&samples, &tool, &cell, start).expect("one branch through both");
+        let moved = passed.joints[1];
+        assert!(
+            (moved[0] - start[0] - 0.3).abs() < 1e-9,
+            "the base turns 0.3 rad: {moved:?}"
+        );
+        for j in 1..6 {
+            assert!(
+                (moved[j] - start[j]).abs() < 1e-9,
+                "joint {} stays: {moved:?}",
+                j + 1
+            );
+        }
+        assert!(wrapped_distance(&moved, &start) > SMALL_STEP);
+        // Modulo 2π: joints at +3 and −3 rad are 2π − 6 apart, not 6.
+        let (a, b) = ([0.0, 0.0, 0.0, 0.0, 0.0, 3.0], [0.0, 0.0, 0.0, 0.0, 0.0, -3.0]);
+        assert!((wrapped_distance(&a, &b) - (TAU - 6.0)).abs() < 1e-12);
     }
 
     #[test]
