@@ -285,6 +285,40 @@ mod tests {
         );
     }
 
+    /// Stopping halts the arm where it is: the joints stay, their velocities read zero; free
+    /// air holds nothing and pushes nothing.
+    #[test]
+    fn stopping_halts_the_arm_in_place_and_air_holds_nothing() {
+        let (mut backend, planned) = started(Air);
+        let trajectory = planned.trajectory();
+        for sample in &trajectory.samples[1..200] {
+            backend.command(&sample.pose).expect("the arm follows");
+        }
+        assert!(
+            backend.arm.joint_velocity.iter().any(|v| v.abs() > 1e-6),
+            "moving before the stop"
+        );
+        let joints = backend.arm.joints;
+        backend.stop().expect("the simulated arm always stops");
+        assert_eq!(backend.arm.joint_velocity, [0.0; 6]);
+        assert_eq!(backend.arm.joints, joints);
+        let mut state = State {
+            pose: Pose::identity(),
+            wrench: Vector6::repeat(1.0),
+            joints: [0.0; 6],
+            joint_velocity: [1.0; 6],
+            safety: Safety::Normal,
+        };
+        backend.read(&mut state).expect("read");
+        assert_eq!(state.joint_velocity, [0.0; 6]);
+        assert_eq!(backend.medium.held_volume(), 0.0);
+        assert_eq!(Air.held_volume(), 0.0);
+        assert_eq!(
+            Air.step(&trajectory.samples[0].pose, &trajectory.samples[1].pose, DT),
+            Vector6::zeros()
+        );
+    }
+
     #[test]
     fn the_arm_follows_the_plan_on_the_branch_preflight_proved() {
         let (mut backend, planned) = started(Air);
