@@ -571,6 +571,71 @@ mod tests {
         }
     }
 
+    /// A profile that cruises exactly at a limit passes (the limits carry a relative slack of
+    /// 1e-6 for rounding); a hair over the slack fails. Tool speed, attitude rate and joint speed.
+    #[test]
+    fn a_motion_exactly_at_a_limit_passes_and_just_over_it_fails() {
+        let tool = scoop();
+        let at = |speed_fraction: f64, rate_fraction: f64| {
+            let mut cell = lab();
+            // One step of 1 mm and 0.001 rad of yaw: the limits are set around what it implies.
+            let a = pose(Vector3::new(0.5, 0.0, -0.12), PI, PI / 6.0, 0.0);
+            let b = pose(Vector3::new(0.499, 0.0, -0.12), PI + 0.001, PI / 6.0, 0.0);
+            let samples = [
+                Sample {
+                    t: 0.0,
+                    pose: a,
+                    phase: Phase::Drag,
+                },
+                Sample {
+                    t: DT,
+                    pose: b,
+                    phase: Phase::Drag,
+                },
+            ];
+            let speed = 0.001 / DT;
+            let rate = a.rotation.angle_to(&b.rotation) / DT;
+            cell.max_speed = speed / speed_fraction;
+            cell.max_rate = rate / rate_fraction;
+            cell.joint_speed = 1e3;
+            check_cartesian(&samples, &cell).map(|_| ())
+        };
+        assert_eq!(at(1.0, 1.0), Ok(()), "exactly at both limits");
+        assert!(matches!(
+            at(1.0 + 1e-5, 1.0).map_err(|f| f.problem),
+            Err(Problem::ToolSpeed { .. })
+        ));
+        assert!(matches!(
+            at(1.0, 1.0 + 1e-5).map_err(|f| f.problem),
+            Err(Problem::ToolRate { .. })
+        ));
+        // The joints: a base turn of 0.002 rad in one period is 1 rad/s.
+        let start = HOME;
+        let tcp = ur5e::forward(&start) * tool.flange.inverse();
+        let turn = nalgebra::Isometry3::rotation(Vector3::z() * 0.002);
+        let samples = [
+            Sample {
+                t: 0.0,
+                pose: tcp,
+                phase: Phase::Drag,
+            },
+            Sample {
+                t: DT,
+                pose: turn * tcp,
+                phase: Phase::Drag,
+            },
+        ];
+        let mut cell = lab();
+        cell.joint_speed = 1.0;
+        let passed = follow_branch(&samples, &tool, &cell, start).expect("exactly at the joint limit");
+        assert!((passed.peak_joint_speed.0 - 1.0).abs() < 1e-6 && passed.peak_joint_speed.1 == 1);
+        cell.joint_speed = 1.0 - 1e-5;
+        assert!(matches!(
+            follow_branch(&samples, &tool, &cell, start).map_err(|f| f.problem),
+            Err(Problem::JointSpeed { joint: 1, .. })
+        ));
+    }
+
     #[test]
     fn a_fast_yaw_oscillation_trips_the_joint_speed_and_the_rate_limit() {
         // 0.6 rad at 12 rad/s: 7.2 rad/s of yaw, over both the joints' and the cell's limit.
