@@ -98,10 +98,9 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
         && let Err(err) = recorder.finish()
     {
         // The run's own failure says more; a recording that could not be finished is one too.
-        let written = Failure::user(err.to_string());
         failure = Some(match failure {
             Some(first) => first.with_note(format!("error: {err}")),
-            None => written,
+            None => Failure::user(err.to_string()),
         });
     }
     if !unsettled.is_empty() {

@@ -409,6 +409,25 @@ mod tests {
         stdlib().1
     }
 
+    /// The scoop pose the HOME joints hold, then the same pose turned `angle` about the base
+    /// one period later.
+    fn home_then_base_turn(tool: &Tool, angle: f64) -> [Sample; 2] {
+        let tcp = ur5e::forward(&HOME) * tool.flange.inverse();
+        let turn = nalgebra::Isometry3::rotation(Vector3::z() * angle);
+        [
+            Sample {
+                t: 0.0,
+                pose: tcp,
+                phase: Phase::Drag,
+            },
+            Sample {
+                t: DT,
+                pose: turn * tcp,
+                phase: Phase::Drag,
+            },
+        ]
+    }
+
     /// A straight line of samples from `from` to `to` at `speed` m/s, attitude fixed.
     fn line(from: Vector3<f64>, to: Vector3<f64>, speed: f64, yaw: f64, pitch: f64) -> Vec<Sample> {
         let steps = ((to - from).norm() / (speed * DT)).ceil().max(1.0) as usize;
@@ -448,21 +467,7 @@ mod tests {
         let mut cell = lab();
         cell.joint_speed = 1e3;
         let start = HOME;
-        // The scoop pose the HOME joints hold, then the same pose turned 0.3 rad about the base.
-        let tcp = ur5e::forward(&start) * tool.flange.inverse();
-        let turn = nalgebra::Isometry3::rotation(Vector3::z() * 0.3);
-        let samples = [
-            Sample {
-                t: 0.0,
-                pose: tcp,
-                phase: Phase::Drag,
-            },
-            Sample {
-                t: DT,
-                pose: turn * tcp,
-                phase: Phase::Drag,
-            },
-        ];
+        let samples = home_then_base_turn(&tool, 0.3);
         let passed = follow_branch(&samples, &tool, &cell, start).expect("one branch through both");
         let moved = passed.joints[1];
         assert!(
@@ -611,20 +616,7 @@ mod tests {
         ));
         // The joints: a base turn of 0.002 rad in one period is 1 rad/s.
         let start = HOME;
-        let tcp = ur5e::forward(&start) * tool.flange.inverse();
-        let turn = nalgebra::Isometry3::rotation(Vector3::z() * 0.002);
-        let samples = [
-            Sample {
-                t: 0.0,
-                pose: tcp,
-                phase: Phase::Drag,
-            },
-            Sample {
-                t: DT,
-                pose: turn * tcp,
-                phase: Phase::Drag,
-            },
-        ];
+        let samples = home_then_base_turn(&tool, 0.002);
         let mut cell = lab();
         cell.joint_speed = 1.0;
         let passed = follow_branch(&samples, &tool, &cell, start).expect("exactly at the joint limit");
