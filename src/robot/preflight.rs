@@ -412,7 +412,11 @@ mod tests {
     /// The scoop pose the HOME joints hold, then the same pose turned `angle` about the base
     /// one period later.
     fn home_then_base_turn(tool: &Tool, angle: f64) -> [Sample; 2] {
-        let tcp = ur5e::forward(&HOME) * tool.flange.inverse();
+        base_turn(ur5e::forward(&HOME) * tool.flange.inverse(), angle)
+    }
+
+    /// The scoop at `tcp`, then turned `angle` about the base one period later.
+    fn base_turn(tcp: Pose, angle: f64) -> [Sample; 2] {
         let turn = nalgebra::Isometry3::rotation(Vector3::z() * angle);
         [
             Sample {
@@ -530,6 +534,103 @@ mod tests {
         );
         assert!(failure.t > 0.0 && failure.t < samples[samples.len() - 1].t);
         assert!(failure.to_string().contains("cannot reach"));
+    }
+
+    /// Both checks fail on this line: the edge leaves the box (x > box_max) well before the
+    /// arm runs out of reach. The earlier failure is the one reported.
+    #[test]
+    fn of_two_failures_the_earlier_one_is_reported() {
+        let samples = line(
+            Vector3::new(0.6, 0.0, -0.12),
+            Vector3::new(1.4, 0.0, -0.12),
+            0.2,
+            0.0,
+            0.0,
+        );
+        let cell = Cell {
+            joint_speed: 1e3,
+            ..lab()
+        };
+        let arm = check_joints(&samples, &scoop(), &cell, &HOME).expect_err("out of reach");
+        assert!(matches!(arm.problem, Problem::Unreachable { .. }), "{arm}");
+        let edge = check_cartesian(&samples, &cell).expect_err("out of the box");
+        assert!(matches!(edge.problem, Problem::OutsideBox { .. }), "{edge}");
+        assert!(
+            edge.t < arm.t,
+            "the box first: {} s, then reach: {} s",
+            edge.t,
+            arm.t
+        );
+        let reported = preflight(&samples, &scoop(), &cell, &HOME).expect_err("refused");
+        assert_eq!(reported, edge);
+    }
+
+    /// A base turn of 1 rad within one period is no motion the arm can make on its branch: a
+    /// branch switch of joint 1 by 1 rad. The same sample is also far too fast for the tool;
+    /// at equal times the arm's failure is the one reported (it says more).
+    #[test]
+    fn a_jump_between_periods_is_a_branch_switch_reported_before_the_speeds_at_the_same_sample() {
+        let tool = scoop();
+        // Inside the box, then out of it and far too fast.
+        let samples = base_turn(pose(Vector3::new(0.4, 0.0, -0.17), PI, PI / 6.0, 0.0), 1.0);
+        let speeds = check_cartesian(&samples, &lab()).expect_err("1 rad in 2 ms");
+        assert_eq!(speeds.t, DT);
+        let failure = preflight(&samples, &tool, &lab(), &HOME).expect_err("a jump");
+        assert_eq!(failure.t, DT);
+        match failure.problem {
+            Problem::BranchSwitch { joint, jump } => {
+                assert_eq!(joint, 1);
+                assert!((jump - 1.0).abs() < 1e-9, "{jump}");
+            }
+            ref other => panic!("expected a branch switch, got {other:?}"),
+        }
+        assert!(
+            failure
+                .to_string()
+                .contains("joint 1 would jump by 1.000 rad in one period"),
+            "{failure}"
+        );
+    }
+
+    /// HOME holds joint 2 at −π/2: a cell that allows ±1.5 rad refuses it at the first sample,
+    /// naming the joint, its angle and the limit.
+    #[test]
+    fn a_joint_beyond_the_cells_limit_is_named_with_its_angle() {
+        let tool = scoop();
+        let samples = home_then_base_turn(&tool, 0.001);
+        let cell = Cell {
+            joint_limit: 1.5,
+            ..lab()
+        };
+        let failure = preflight(&samples, &tool, &cell, &HOME).expect_err("joint 2 at 1.571 rad");
+        assert_eq!(failure.t, 0.0);
+        assert_eq!(
+            failure.problem,
+            Problem::JointLimit {
+                joint: 2,
+                value: -std::f64::consts::FRAC_PI_2,
+                limit: 1.5
+            }
+        );
+        assert!(
+            failure
+                .to_string()
+                .contains("joint 2 would be at -1.571 rad; the limit is ±1.500 rad"),
+            "{failure}"
+        );
+        // Just inside the limit, the same motion passes.
+        let wide = Cell {
+            joint_limit: 1.6,
+            ..lab()
+        };
+        assert!(check_joints(&samples, &tool, &wide, &HOME).is_ok());
+    }
+
+    /// The worst joint is the one farthest from zero, either way, numbered from 1.
+    #[test]
+    fn the_worst_joint_is_the_largest_in_magnitude() {
+        assert_eq!(worst_joint(&[0.1, -3.0, 2.0, 0.0, 2.9, -0.5]), (2, -3.0));
+        assert_eq!(worst_joint(&[0.1, 0.2, 0.3, 0.0, 0.0, 4.0]), (6, 4.0));
     }
 
     #[test]
