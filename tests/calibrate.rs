@@ -113,12 +113,14 @@ fn measure(routine: &str, terrain: &str, trials: u32) -> (f64, f64, f64) {
 
 #[test]
 fn a_calibration_moves_toward_the_parameters_that_made_the_measurements() {
-    // The "lab": pebbles with an angle of repose of 25° and gravel with 29° (the stdlib has 31°
-    // and 36°), measured on the same seeds the calibration simulates.
-    let (truth_pebbles, truth_gravel) = (25.0f64, 29.0f64);
+    // The "lab": pebbles with an angle of repose of 25° and soil with 29° (the stdlib has 31°
+    // and 35°), measured on the same seeds the calibration simulates. The deeper scoop's held
+    // volume grows with the repose in both (less spills: 116–138 cm³ of pebbles and 127–151 cm³
+    // of soil from 20° to 45°). Soil is a literature terrain, untouched by the paper's fit.
+    let (truth_pebbles, truth_soil) = (25.0f64, 29.0f64);
     let (p_rate, p_completion, p_volume) =
         measure("deeper", &format!("pebbles {{ repose: {truth_pebbles} deg }}"), 2);
-    let (_, _, g_volume) = measure("deeper", &format!("gravel {{ repose: {truth_gravel} deg }}"), 2);
+    let (_, _, s_volume) = measure("deeper", &format!("soil {{ repose: {truth_soil} deg }}"), 2);
     let routines = support::repo().join("tests/fixtures/calibrate/routines.dig");
     let dir = temp("recover");
     std::fs::create_dir_all(&dir).expect("dir");
@@ -133,9 +135,9 @@ calibration lab {{
     cells: {{
         pebbles_deeper: {{ routine: r::deeper, terrain: pebbles,
                           measured: {{ pstop_rate: {p_rate} %, completion: {p_completion} %, volume: {p_volume} cm^3 }} }},
-        gravel_deeper:  {{ routine: r::deeper, terrain: gravel, measured: {{ volume: {g_volume} cm^3 }} }},
+        soil_deeper:    {{ routine: r::deeper, terrain: soil, measured: {{ volume: {s_volume} cm^3 }} }},
     }},
-    free: {{ pebbles: {{ repose: (18 deg, 42 deg) }}, gravel: {{ repose: (20 deg, 45 deg) }} }},
+    free: {{ pebbles: {{ repose: (18 deg, 42 deg) }}, soil: {{ repose: (20 deg, 45 deg) }} }},
     search: {{ generations: 5, population: 6, seed: 2 }},
 }}
 "#,
@@ -156,7 +158,7 @@ calibration lab {{
     );
     for (key, truth, start) in [
         ("pebbles.repose", truth_pebbles, 31.0f64),
-        ("gravel.repose", truth_gravel, 36.0f64),
+        ("soil.repose", truth_soil, 35.0f64),
     ] {
         let value = fitted(&m, key).to_degrees();
         assert!(
@@ -180,7 +182,7 @@ calibration lab {{
     let module = ws.load_path(&out_dir.join("fitted.dig")).expect("fitted.dig");
     for (item, key) in [
         ("pebbles_fitted", "pebbles.repose"),
-        ("gravel_fitted", "gravel.repose"),
+        ("soil_fitted", "soil.repose"),
     ] {
         let node = ws
             .resolve_item(module, item)

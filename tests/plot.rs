@@ -113,20 +113,23 @@ fn routine_picks_one_of_several_and_a_wrong_name_is_a_usage_error() {
 
 #[test]
 fn a_recording_plots_plan_attractor_tool_wrench_and_gains_with_phases_and_the_pstop() {
-    // Standard impedance on gravel P-stops early in the cut (the ablation: every plain cut stops).
-    let recording = temp("impedance_pds.mcap");
+    // RAIC + PDS on gravel, seed 1: the plan runs through penetration and drag while the tool
+    // stalls, and the arm stops when the plan scoops (tests/raic_stall.rs).
+    let recording = temp("raic_pds.mcap");
     let out = shovel(&[
         "sim",
         ABLATION,
         "--routine",
-        "impedance_pds",
+        "raic_pds",
         "--terrain",
         "gravel",
+        "--seed",
+        "1",
         "--record",
         arg(&recording),
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let out_path = temp("impedance_pds.svg");
+    let out_path = temp("raic_pds.svg");
     let out = shovel(&["plot", arg(&recording), "-o", arg(&out_path)]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
 

@@ -328,3 +328,113 @@ fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
     assert!(last_event.is_some(), "an `interrupted` event");
     support::python_reads_recording(&path, ticks);
 }
+
+/// One channel's JSON messages, in order.
+fn channel(path: &Path, topic: &str) -> Vec<serde_json::Value> {
+    let bytes = std::fs::read(path).expect("read recording");
+    mcap::MessageStream::new(&bytes)
+        .expect("an MCAP file")
+        .map(|message| message.expect("a readable message"))
+        .filter(|message| message.channel.topic == topic)
+        .map(|message| serde_json::from_slice(&message.data).expect("a JSON message"))
+        .collect()
+}
+
+/// The position and orientation of a `/tool` or `/measured` message, as 7 numbers.
+fn pose_numbers(message: &serde_json::Value) -> [f64; 7] {
+    let pose = &message["pose"];
+    let number = |v: &serde_json::Value| v.as_f64().expect("a number");
+    [
+        number(&pose["position"]["x"]),
+        number(&pose["position"]["y"]),
+        number(&pose["position"]["z"]),
+        number(&pose["orientation"]["x"]),
+        number(&pose["orientation"]["y"]),
+        number(&pose["orientation"]["z"]),
+        number(&pose["orientation"]["w"]),
+    ]
+}
+
+/// Simulates `routine` on gravel with `seed`, recording; returns the metrics line and the path.
+fn record_on_gravel(routine: &str, seed: &str) -> (serde_json::Value, PathBuf) {
+    let path = temp(&format!("{routine}-{seed}.mcap"));
+    let out = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        routine,
+        "--terrain",
+        "gravel",
+        "--seed",
+        seed,
+        "--record",
+        path.to_str().unwrap_or_default(),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    (json_lines(&out).remove(0), path)
+}
+
+/// The simulated arm follows each command exactly, so `/measured` (the arm's pose) equals
+/// `/tool` (the commanded T(t)) tick for tick, until the safety system refuses a command: on
+/// a joint-speed stop the refused pose is on `/tool` and the arm's, one tick older, on
+/// `/measured`. The halted tick's `/gains` are those the controller computed from that tick's
+/// wrench — RAIC's, each in [0, 1] and lowered by the load — never zeros.
+#[test]
+fn a_joint_stop_shows_the_refused_command_on_tool_and_the_arm_on_measured() {
+    let (metrics, path) = record_on_gravel("raic_pds", "1");
+    assert_eq!(metrics["pstop"], true, "{metrics}");
+    let (tool, measured) = (channel(&path, "/tool"), channel(&path, "/measured"));
+    assert_eq!(tool.len(), measured.len());
+    let last = tool.len() - 1;
+    for k in 0..last {
+        assert_eq!(pose_numbers(&tool[k]), pose_numbers(&measured[k]), "tick {k}");
+    }
+    let (refused, held) = (pose_numbers(&tool[last]), pose_numbers(&measured[last]));
+    assert_ne!(refused, held, "the arm did not take the last command");
+    assert_eq!(
+        held,
+        pose_numbers(&tool[last - 1]),
+        "the arm holds the pose before it"
+    );
+    let gains = channel(&path, "/gains");
+    let halted = &gains[last];
+    let values: Vec<f64> = ["feedforward", "feedback"]
+        .iter()
+        .flat_map(|key| halted[key].as_array().expect("six gains").clone())
+        .map(|v| v.as_f64().expect("a gain"))
+        .collect();
+    assert_eq!(values.len(), 12);
+    assert!(values.iter().all(|g| (0.0..=1.0).contains(g)), "{values:?}");
+    assert!(
+        values.iter().any(|g| *g > 0.0),
+        "gains recorded as zeros: {values:?}"
+    );
+    assert!(
+        values.iter().any(|g| *g < 1.0),
+        "not lowered by the load: {values:?}"
+    );
+    let _ = std::fs::remove_file(&path);
+}
+
+/// Standard impedance's gains are 1 on every axis, on the force P-stop's halted tick too; a
+/// force stop comes after the arm took the command, so `/measured` equals `/tool` to the end.
+#[test]
+fn a_force_stop_records_the_impedance_gains_and_the_arm_at_the_command() {
+    let (metrics, path) = record_on_gravel("impedance_pds", "1");
+    assert_eq!(metrics["pstop"], true, "{metrics}");
+    let (tool, measured) = (channel(&path, "/tool"), channel(&path, "/measured"));
+    for (k, (t, m)) in tool.iter().zip(&measured).enumerate() {
+        assert_eq!(pose_numbers(t), pose_numbers(m), "tick {k}");
+    }
+    let gains = channel(&path, "/gains");
+    let halted = gains.last().expect("a gains message per tick");
+    for key in ["feedforward", "feedback"] {
+        assert_eq!(
+            halted[key],
+            serde_json::json!([1.0, 1.0, 1.0, 1.0, 1.0, 1.0]),
+            "{key}"
+        );
+    }
+    let _ = std::fs::remove_file(&path);
+}

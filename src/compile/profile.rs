@@ -157,7 +157,7 @@ impl SpeedProfile {
         if duration.is_nan() || duration > MAX_DURATION || !length.is_finite() {
             return Err(CompileError::TooLong { motion, duration });
         }
-        let periods = ((duration / DT).ceil() as usize).max(1);
+        let periods = crate::trajectory::periods_for(duration).max(1);
         let factor = duration / (periods as f64 * DT); // c ≤ 1
         for p in &mut pieces {
             p.start_time /= factor;

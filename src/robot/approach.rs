@@ -11,7 +11,6 @@
 use crate::geometry::Pose;
 use crate::robot::ur5e::{self, Branch, Joints, forward};
 use crate::routine::{Cell, Tool};
-use crate::trajectory::DT;
 use nalgebra::{Translation3, Vector3};
 use thiserror::Error;
 
@@ -135,7 +134,7 @@ fn quintic(tau: f64) -> f64 {
 /// Periods for a motion of `distance` at peak `speed`.
 fn periods(distance: f64, speed: f64) -> usize {
     let duration = (QUINTIC_PEAK * distance / speed).max(MIN_DURATION);
-    (duration / DT).ceil() as usize
+    crate::trajectory::periods_for(duration)
 }
 
 fn joint_move(from: &Joints, to: &Joints, speed: f64) -> Vec<Joints> {
@@ -216,6 +215,7 @@ mod tests {
     use crate::compile::compile;
     use crate::compile::test_routines::stdlib_paper_routine;
     use crate::robot::preflight::{HOME, preflight};
+    use crate::trajectory::DT;
 
     const SETTINGS: ApproachSettings = ApproachSettings {
         hover_height_m: 0.05,

@@ -197,11 +197,14 @@ fn the_tool_stops_sinking_on_overburden() {
 
 /// In gravel the chains build under monotone drag and give way (saw-tooth), and a swivel that
 /// turns the face past the buckling angle every half period collapses them: buckles happen,
-/// and the mean chain force falls.
+/// and the mean chain force falls. The buckling angle is set to the prior's 20° (the paper's
+/// swivel swings ±34°): the mechanism, not the fitted value, is under test.
 #[test]
 fn a_swivel_buckles_the_chains_in_gravel() {
     let drag = |modifiers: Modifiers| {
-        let mut m = model(&packed(stdlib("gravel"), 0.6), 4);
+        let mut gravel = packed(stdlib("gravel"), 0.6);
+        gravel.model.chains.buckling = 20f64.to_radians();
+        let mut m = model(&gravel, 4);
         let (poses, phases) = pds(entry(), 0.07, 0.25, 0.04, modifiers);
         let out = run(&mut m, &poses[..=phases.scoop_start]);
         let chains = mean(
