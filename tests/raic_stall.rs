@@ -98,7 +98,8 @@ fn run_to_stop(routine: &str, seed: u64) -> Stop {
 
 #[test]
 fn a_stalled_raic_tool_curls_the_scoop_where_it_stands_and_the_elbow_stops_the_arm() {
-    // Seed 1 is one of RAIC + PDS's seven gravel stops in seeds 0–11; all seven are this.
+    // Seed 1 is one of RAIC + PDS's eight gravel stops in seeds 0–11; seven of the eight are this
+    // (the eighth, seed 11, is the force limit at 16 % of the path).
     let stop = run_to_stop("raic_pds", 1);
     match stop.joint {
         Some(ArmError::JointSpeed {
