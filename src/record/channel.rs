@@ -49,18 +49,17 @@ impl Channel {
         Channel::Terrain,
     ];
 
-    /// The channels that carry exactly one message per tick, in the order a tick writes them.
-    pub const PER_TICK: [Channel; 9] = [
-        Channel::Plan,
-        Channel::Attractor,
-        Channel::Tool,
-        Channel::Measured,
-        Channel::Tf,
-        Channel::Wrench,
-        Channel::Gains,
-        Channel::Joints,
-        Channel::Phase,
-    ];
+    /// The channels that carry exactly one message per tick, in the order a tick writes them:
+    /// the first nine of [`Channel::ALL`] (the events and the terrain come at their moments).
+    pub const PER_TICK: [Channel; 9] = {
+        let mut out = [Channel::Plan; 9];
+        let mut index = 0;
+        while index < out.len() {
+            out[index] = Channel::ALL[index];
+            index += 1;
+        }
+        out
+    };
 
     pub fn topic(self) -> &'static str {
         match self {

@@ -511,15 +511,20 @@ mod tests {
         assert!(passed.peak_joint_speed.0 < PI);
     }
 
-    #[test]
-    fn a_pose_beyond_reach_is_refused_at_its_sample() {
-        let samples = line(
+    /// A line straight out from 0.6 m to 1.4 m at 0.2 m/s: past the box and then past the reach.
+    fn out_of_reach_line() -> Vec<Sample> {
+        line(
             Vector3::new(0.6, 0.0, -0.12),
             Vector3::new(1.4, 0.0, -0.12),
             0.2,
             0.0,
             0.0,
-        );
+        )
+    }
+
+    #[test]
+    fn a_pose_beyond_reach_is_refused_at_its_sample() {
+        let samples = out_of_reach_line();
         // A box that allows it, and joints allowed any speed (the elbow speeds up as the arm
         // stretches): what must stop this line is reach itself.
         let cell = Cell {
@@ -540,13 +545,7 @@ mod tests {
     /// arm runs out of reach. The earlier failure is the one reported.
     #[test]
     fn of_two_failures_the_earlier_one_is_reported() {
-        let samples = line(
-            Vector3::new(0.6, 0.0, -0.12),
-            Vector3::new(1.4, 0.0, -0.12),
-            0.2,
-            0.0,
-            0.0,
-        );
+        let samples = out_of_reach_line();
         let cell = Cell {
             joint_speed: 1e3,
             ..lab()
