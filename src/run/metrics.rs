@@ -132,4 +132,41 @@ mod tests {
         assert!((s.sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
         assert_eq!(Spread::of([3.0]).sd, 0.0);
     }
+
+    fn trial(pstop: bool, volume_cm3: f64, peak_force_n: f64) -> TrialMetrics {
+        TrialMetrics {
+            routine: "r".into(),
+            terrain: "gravel".into(),
+            controller: "raic_paper".into(),
+            seed: 0,
+            volume_cm3: Some(volume_cm3),
+            pstop,
+            completion: if pstop { 20.0 } else { 100.0 },
+            peak_force_n,
+            peak_torque_nm: 1.0,
+            duration_s: 18.0,
+            ending: if pstop { "pstop" } else { "completed" },
+        }
+    }
+
+    /// The P-stop rate is the stopped share in %; the volume is what each scoop held, and the
+    /// paper's convention counts a stopped one as 0; the largest peak force is the maximum.
+    #[test]
+    fn a_summary_counts_the_stopped_share_and_zeroes_only_the_stopped_volumes() {
+        let trials = [
+            trial(true, 10.0, 61.0),
+            trial(false, 100.0, 40.0),
+            trial(true, 20.0, 60.5),
+            trial(false, 120.0, 30.0),
+        ];
+        let summary = Summary::of(&trials);
+        assert_eq!(summary.trials, 4);
+        assert_eq!(summary.pstop_rate, 50.0);
+        assert_eq!(summary.volume_cm3.mean, 62.5);
+        assert_eq!(summary.volume_pstop_zero_cm3.mean, 55.0);
+        assert_eq!(summary.completion.mean, 60.0);
+        assert_eq!(summary.max_peak_force_n, 61.0);
+        assert_eq!(Summary::of(&trials[1..2]).pstop_rate, 0.0);
+        assert_eq!(Summary::of(&[]).pstop_rate, 0.0);
+    }
 }

@@ -389,6 +389,83 @@ mod tests {
         assert_eq!(outcome.peak_force, 80.0);
     }
 
+    /// Pushes the tool back along +x (against the drag, which runs toward the base) with 30 N:
+    /// under every limit, and enough to hold the spring 4 cm short of the plan.
+    struct HeldBack;
+
+    impl crate::backend::sim::Medium for HeldBack {
+        fn step(&mut self, _: &Pose, _: &Pose, _: f64) -> Vector6<f64> {
+            Vector6::new(30.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        }
+        fn held_volume(&self) -> f64 {
+            0.0
+        }
+    }
+
+    /// A run that outlasts its plan counts as complete (100 %), by the rule, even where the
+    /// tool stands short of the path's end; and its duration is its ticks at 2 ms.
+    #[test]
+    fn a_settle_timeout_is_complete_even_short_of_the_end_and_lasts_its_ticks() {
+        let mut routine = paper_routine();
+        routine.controller.kind = crate::routine::ControllerKind::Impedance;
+        let (trajectory, outcome) = run_on(&routine, HeldBack, false);
+        assert_eq!(outcome.ending, Ending::SettleTimeout);
+        assert_eq!(outcome.completion, 100.0);
+        let mut progress = crate::run::progress::Progress::new();
+        for _ in 0..trajectory.samples.len() {
+            progress.update(&trajectory, &outcome.final_pose.translation.vector);
+        }
+        assert!(
+            progress.percent(&trajectory) < 99.0,
+            "the tool stands short of the end: {} %",
+            progress.percent(&trajectory)
+        );
+        assert_eq!(outcome.duration(), outcome.ticks as f64 * DT);
+        let last = trajectory.samples.len() as f64 - 1.0;
+        assert!((outcome.duration() - (last * DT + SETTLE_TIMEOUT)).abs() < 1e-9);
+    }
+
+    /// The names the metrics line carries, and which endings count as a stop.
+    #[test]
+    fn each_ending_has_its_name_and_only_the_safety_stops_count_as_stops() {
+        let trip = crate::control::guard::Trip::Speed {
+            speed: 1.0,
+            limit: 0.5,
+        };
+        let endings = [
+            (Ending::Completed, "completed", false),
+            (Ending::SettleTimeout, "settle_timeout", false),
+            (Ending::ProtectiveStop { tick: 1 }, "pstop", true),
+            (Ending::EmergencyStop { tick: 1 }, "estop", true),
+            (Ending::Guard { tick: 1, trip }, "guard", false),
+            (
+                Ending::Failed {
+                    tick: 1,
+                    message: "x".into(),
+                },
+                "failed",
+                false,
+            ),
+            (Ending::Interrupted { tick: 1 }, "interrupted", false),
+        ];
+        for (ending, name, stop) in endings {
+            assert_eq!(ending.name(), name);
+            assert_eq!(ending.is_pstop(), stop, "{name}");
+        }
+    }
+
+    /// The `/events` line gives the tick's time: tick 1,500 is t = 3.000 s.
+    #[test]
+    fn the_end_event_names_the_time_of_its_tick() {
+        let (level, text) = describe(&Ending::ProtectiveStop { tick: 1500 });
+        assert_eq!(level, Level::Warning);
+        assert_eq!(text, "protective stop at t = 3.000 s");
+        let (level, text) = describe(&Ending::Interrupted { tick: 250 });
+        assert_eq!(level, Level::Warning);
+        assert!(text.starts_with("interrupted at t = 0.500 s"), "{text}");
+        assert_eq!(describe(&Ending::EmergencyStop { tick: 1 }).0, Level::Error);
+    }
+
     #[test]
     fn an_interrupt_stops_the_loop_at_once() {
         let routine = paper_routine();
