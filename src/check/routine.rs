@@ -65,137 +65,21 @@ pub fn read_routine(
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Routine> {
     let before = diags.len();
-    for entry in &map.entries {
-        let is_primitive = primitives.iter().any(|(p, _)| *p == *entry.key);
-        if !is_primitive && !PARTS.iter().any(|(p, _)| *p == &*entry.key) {
-            let mut diag = Diagnostic::error(
-                entry.key_span,
-                format!("routine `{name}` has no part `{}`", entry.key),
-            )
-            .with_label("unknown part");
-            let names = PARTS
-                .iter()
-                .map(|(p, _)| *p)
-                .chain(primitives.iter().map(|(p, _)| p.as_str()));
-            if let Some(s) = suggest(&entry.key, names) {
-                diag = diag.with_hint(format!("did you mean `{s}`?"));
-            } else {
-                diag = diag.with_hint(format!(
-                    "a user primitive must be in scope: `use std::primitives::{0};` or `use \"{0}.rhai\" as {0};`",
-                    entry.key
-                ));
-            }
-            diags.push(diag);
-        }
-    }
-    for (part, required) in PARTS {
-        let node = map.get(part);
-        if *required && node.is_none() {
-            diags.push(
-                Diagnostic::error(span, format!("routine `{name}` has no `{part}`"))
-                    .with_label(format!("missing `{part}`"))
-                    .with_hint(format!("every routine needs one `start`, one `penetrate` and one `scoop`; add `{part} {{ ... }}`")),
-            );
-        }
-        if let Some(node) = node.filter(|n| n.kind == NodeKind::Off)
-            && (*required || matches!(*part, "controller" | "tool" | "cell"))
-        {
-            diags.push(
-                Diagnostic::error(node.span, format!("`{part}` cannot be `off`"))
-                    .with_label("required")
-                    .with_hint("only `drag`, `swivel`, `twist` and `dive` can be switched off"),
-            );
-        }
-    }
+    check_part_names(name, map, primitives, diags);
+    check_required_parts(name, span, map, diags);
 
     let cell = map.get("cell").and_then(|n| read_cell(n, diags));
     let tool = map.get("tool").and_then(|n| read_tool(n, diags));
     let controller = map.get("controller").and_then(|n| read_controller(n, diags));
     let limits = cell.as_ref();
 
-    let start = part(map, "start", diags).and_then(|mut f| {
-        let entry = f.vector3("at", Dim::LENGTH, diags);
-        let heading = f.quantity("heading", Dim::ANGLE, &[], diags);
-        f.finish(diags);
-        Some(Start {
-            entry: entry?,
-            heading: heading?,
-        })
-    });
-    let penetrate = part(map, "penetrate", diags).and_then(|mut f| {
-        let attack = f.quantity(
-            "attack",
-            Dim::ANGLE,
-            &[Bound::Above(FRAC_PI_2), Bound::Below(PI)],
-            diags,
-        );
-        let depth = f.quantity("depth", Dim::LENGTH, &[Bound::Above(0.0)], diags);
-        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
-        f.finish(diags);
-        Some(Penetrate {
-            attack: attack?,
-            depth: depth?,
-            speed: speed?,
-        })
-    });
-    let drag = optional_part(map, "drag", diags).map(|mut f| {
-        let length = f.quantity("length", Dim::LENGTH, &[Bound::AtLeast(0.0)], diags);
-        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
-        f.finish(diags);
-        Some(Drag {
-            length: length?,
-            speed: speed?,
-        })
-    });
-    let scoop = part(map, "scoop", diags).and_then(|mut f| {
-        let close = f.quantity(
-            "close",
-            Dim::ANGLE,
-            &[Bound::AtLeast(-FRAC_PI_2), Bound::AtMost(FRAC_PI_2)],
-            diags,
-        );
-        let lift = f.quantity("lift", Dim::LENGTH, &[Bound::Above(0.0)], diags);
-        let mut rate_bounds = vec![Bound::Above(0.0)];
-        rate_bounds.extend(limits.map(|c| Bound::AtMost(c.max_rate)));
-        let rate = f.quantity("rate", Dim::ANGULAR_RATE, &rate_bounds, diags);
-        let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
-        f.finish(diags);
-        Some(Scoop {
-            close: close?,
-            lift: lift?,
-            rate: rate?,
-            speed: speed?,
-        })
-    });
+    let start = part(map, "start", diags).and_then(|f| read_start(f, diags));
+    let penetrate = part(map, "penetrate", diags).and_then(|f| read_penetrate(f, limits, diags));
+    let drag = optional_part(map, "drag", diags).map(|f| read_drag(f, limits, diags));
+    let scoop = part(map, "scoop", diags).and_then(|f| read_scoop(f, limits, diags));
     let swivel = optional_part(map, "swivel", diags).map(|f| oscillation(f, diags));
     let twist = optional_part(map, "twist", diags).map(|f| oscillation(f, diags));
-    let dive = optional_part(map, "dive", diags).map(|mut f| {
-        let curve = f.quantity(
-            "curve",
-            Dim::NONE,
-            &[Bound::AtLeast(0.0), Bound::AtMost(1.0)],
-            diags,
-        );
-        let curve_span = f.map.get("curve").map_or(f.span, |n| n.span);
-        f.finish(diags);
-        let curve = curve?;
-        // The compiler's rule, here with a span: a bend below f64's resolution of the path.
-        if let (Some(p), Some(Some(drag))) = (&penetrate, &drag) {
-            let penetration_length = p.depth / (PI - p.attack).sin();
-            if !Dive::bend_resolvable(curve, drag.length, penetration_length) {
-                diags.push(
-                    Diagnostic::error(
-                        curve_span,
-                        format!("`curve` is {curve:e}: the dive would bend within less than f64 can resolve along this path"),
-                    )
-                    .with_label("too small to resolve")
-                    .with_hint("use `dive: off` (plain PDS), or a `curve` of 1e-6 or more"),
-                );
-                return None;
-            }
-        }
-        Some(Dive { curve })
-    });
+    let dive = optional_part(map, "dive", diags).map(|f| read_dive(f, &penetrate, &drag, diags));
     let user: Vec<Option<UserPrimitive>> = primitives
         .iter()
         .filter_map(|(key, script)| {
@@ -226,6 +110,158 @@ pub fn read_routine(
         tool: tool?,
         cell: cell?,
     })
+}
+
+/// Every key names a built-in part or a user primitive in scope.
+fn check_part_names(
+    name: &str,
+    map: &Map,
+    primitives: &[(String, Option<Arc<Script>>)],
+    diags: &mut Vec<Diagnostic>,
+) {
+    for entry in &map.entries {
+        let is_primitive = primitives.iter().any(|(p, _)| *p == *entry.key);
+        if is_primitive || PARTS.iter().any(|(p, _)| *p == &*entry.key) {
+            continue;
+        }
+        let mut diag = Diagnostic::error(
+            entry.key_span,
+            format!("routine `{name}` has no part `{}`", entry.key),
+        )
+        .with_label("unknown part");
+        let names = PARTS
+            .iter()
+            .map(|(p, _)| *p)
+            .chain(primitives.iter().map(|(p, _)| p.as_str()));
+        if let Some(s) = suggest(&entry.key, names) {
+            diag = diag.with_hint(format!("did you mean `{s}`?"));
+        } else {
+            diag = diag.with_hint(format!(
+                "a user primitive must be in scope: `use std::primitives::{0};` or `use \"{0}.rhai\" as {0};`",
+                entry.key
+            ));
+        }
+        diags.push(diag);
+    }
+}
+
+/// The required parts are there, and only the optional ones are `off`.
+fn check_required_parts(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnostic>) {
+    for (part, required) in PARTS {
+        let node = map.get(part);
+        if *required && node.is_none() {
+            diags.push(
+                Diagnostic::error(span, format!("routine `{name}` has no `{part}`"))
+                    .with_label(format!("missing `{part}`"))
+                    .with_hint(format!("every routine needs one `start`, one `penetrate` and one `scoop`; add `{part} {{ ... }}`")),
+            );
+        }
+        if let Some(node) = node.filter(|n| n.kind == NodeKind::Off)
+            && (*required || matches!(*part, "controller" | "tool" | "cell"))
+        {
+            diags.push(
+                Diagnostic::error(node.span, format!("`{part}` cannot be `off`"))
+                    .with_label("required")
+                    .with_hint("only `drag`, `swivel`, `twist` and `dive` can be switched off"),
+            );
+        }
+    }
+}
+
+fn read_start(mut f: Fields<'_>, diags: &mut Vec<Diagnostic>) -> Option<Start> {
+    let entry = f.vector3("at", Dim::LENGTH, diags);
+    let heading = f.quantity("heading", Dim::ANGLE, &[], diags);
+    f.finish(diags);
+    Some(Start {
+        entry: entry?,
+        heading: heading?,
+    })
+}
+
+fn read_penetrate(
+    mut f: Fields<'_>,
+    limits: Option<&Cell>,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Penetrate> {
+    let attack = f.quantity(
+        "attack",
+        Dim::ANGLE,
+        &[Bound::Above(FRAC_PI_2), Bound::Below(PI)],
+        diags,
+    );
+    let depth = f.quantity("depth", Dim::LENGTH, &[Bound::Above(0.0)], diags);
+    let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+    f.finish(diags);
+    Some(Penetrate {
+        attack: attack?,
+        depth: depth?,
+        speed: speed?,
+    })
+}
+
+fn read_drag(mut f: Fields<'_>, limits: Option<&Cell>, diags: &mut Vec<Diagnostic>) -> Option<Drag> {
+    let length = f.quantity("length", Dim::LENGTH, &[Bound::AtLeast(0.0)], diags);
+    let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+    f.finish(diags);
+    Some(Drag {
+        length: length?,
+        speed: speed?,
+    })
+}
+
+fn read_scoop(mut f: Fields<'_>, limits: Option<&Cell>, diags: &mut Vec<Diagnostic>) -> Option<Scoop> {
+    let close = f.quantity(
+        "close",
+        Dim::ANGLE,
+        &[Bound::AtLeast(-FRAC_PI_2), Bound::AtMost(FRAC_PI_2)],
+        diags,
+    );
+    let lift = f.quantity("lift", Dim::LENGTH, &[Bound::Above(0.0)], diags);
+    let mut rate_bounds = vec![Bound::Above(0.0)];
+    rate_bounds.extend(limits.map(|c| Bound::AtMost(c.max_rate)));
+    let rate = f.quantity("rate", Dim::ANGULAR_RATE, &rate_bounds, diags);
+    let speed = f.quantity("speed", Dim::SPEED, &speed_bounds(limits), diags);
+    f.finish(diags);
+    Some(Scoop {
+        close: close?,
+        lift: lift?,
+        rate: rate?,
+        speed: speed?,
+    })
+}
+
+/// The dive's curve, refused here with a span where the compiler would refuse it: a bend below
+/// f64's resolution of the path (that needs the penetration and the drag read first).
+fn read_dive(
+    mut f: Fields<'_>,
+    penetrate: &Option<Penetrate>,
+    drag: &Option<Option<Drag>>,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Dive> {
+    let curve = f.quantity(
+        "curve",
+        Dim::NONE,
+        &[Bound::AtLeast(0.0), Bound::AtMost(1.0)],
+        diags,
+    );
+    let curve_span = f.map.get("curve").map_or(f.span, |n| n.span);
+    f.finish(diags);
+    let curve = curve?;
+    if let (Some(p), Some(Some(drag))) = (penetrate, drag) {
+        let penetration_length = p.depth / (PI - p.attack).sin();
+        if !Dive::bend_resolvable(curve, drag.length, penetration_length) {
+            diags.push(
+                Diagnostic::error(
+                    curve_span,
+                    format!("`curve` is {curve:e}: the dive would bend within less than f64 can resolve along this path"),
+                )
+                .with_label("too small to resolve")
+                .with_hint("use `dive: off` (plain PDS), or a `curve` of 1e-6 or more"),
+            );
+            return None;
+        }
+    }
+    Some(Dive { curve })
 }
 
 /// `None` (absent or off) is fine; `Some(None)` means the part had an error.
