@@ -14,12 +14,13 @@ use super::render::render_text;
 use super::{Output, interrupt, load};
 use crate::check::{self, flags};
 use crate::diag::suggest;
-use crate::sweep::jobs::{Plan, Shard};
+use crate::sweep::jobs::{Job, Plan, Shard};
 use crate::sweep::manifest::{AxisRecord, Manifest, fnv64};
 use crate::sweep::merge::{Part, merge};
 use crate::sweep::results::{self, Outcome as JobOutcome, Table};
-use crate::sweep::runner::{self, Run};
+use crate::sweep::runner::{self, Prepared, Run};
 use crate::sweep::{self, FIGURE_FILE, figure, grid, settings, svg};
+use crate::terrain::spec::Terrain;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
@@ -36,16 +37,92 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
     let Some(file) = args.file.as_deref() else {
         return Err(Failure::usage("`shovel sweep` needs a script"));
     };
+    let sweep = resolve(args, file, output)?;
+    let plan = Plan {
+        settings: sweep.prepared.len(),
+        terrains: sweep.terrains.len(),
+        trials: args.trials,
+    };
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_dir(&sweep.routine, shard));
+    std::fs::create_dir_all(&dir)
+        .map_err(|err| Failure::user(format!("cannot create `{}`: {err}", dir.display())))?;
+    let mut manifest = manifest(args, file, &sweep, plan.len(), shard);
+
+    let todo = plan.jobs(shard).count();
+    let bar = progress_bar(todo as u64);
+    let on_done = || bar.inc(1);
+    let done = runner::run(
+        &sweep.prepared,
+        &Run {
+            plan,
+            shard,
+            terrains: &sweep.terrains,
+            seed: args.seed,
+            interrupt: &interrupt,
+            on_done: &on_done,
+        },
+    );
+    bar.finish_and_clear();
+    let interrupted = interrupt.load(Ordering::Relaxed);
+    manifest.complete = done.len() == todo;
+
+    let failed_jobs = report_failed_jobs(&sweep, args.seed, &done);
+    let table = sweep::table(
+        &sweep.axes,
+        &sweep.prepared,
+        &sweep.terrain_texts,
+        args.seed,
+        &done,
+    );
+    let written = write_results(&dir, &manifest, &table, shard == Shard::WHOLE);
+    if interrupted {
+        let failure = Failure::interrupted(format!(
+            "{} of {todo} trials finished and are written to `{}`",
+            done.len(),
+            dir.display()
+        ));
+        return Err(match written {
+            Err(message) => failure.with_note(format!("error: {message}")),
+            Ok(()) => failure,
+        });
+    }
+    written.map_err(Failure::user)?;
+    if failed_jobs > 0 {
+        return Err(Failure::printed(Code::User));
+    }
+    Ok(())
+}
+
+/// What the script and the flags resolve to before any trial runs.
+struct Resolved {
+    axes: Vec<grid::Axis>,
+    routine: String,
+    baseline: String,
+    /// The `--terrain` values as given, and what each resolved to.
+    terrain_texts: Vec<String>,
+    terrains: Vec<Terrain>,
+    /// Every setting compiled and preflighted (a refusal is kept: its rows say `refused`).
+    prepared: Vec<Prepared>,
+    source: String,
+}
+
+/// Reads the script and every flag through the checker: a mistake in the script is exit 1, one
+/// in a flag exit 2; preflight's refusals are printed and the sweep goes on.
+fn resolve(args: &SweepArgs, file: &Path, output: Output) -> Result<Resolved, Failure> {
     let axes = grid::parse_axes(&args.set).map_err(|err| Failure::usage(err.to_string()))?;
     let mut loaded = load::routine(file, args.routine.as_deref())?;
-    let routine_name = loaded.routine.name.clone();
-    let baseline_name = args.baseline.clone().unwrap_or_else(|| routine_name.clone());
+    let routine = loaded.routine.name.clone();
+    let baseline = args.baseline.clone().unwrap_or_else(|| routine.clone());
     let names = check::routine_names(&loaded.ws, loaded.module);
-    if !names.contains(&baseline_name) {
-        let hint = suggest(&baseline_name, names.iter().map(String::as_str))
+    if !names.contains(&baseline) {
+        let hint = suggest(&baseline, names.iter().map(String::as_str))
             .map_or(String::new(), |s| format!("; did you mean `{s}`?"));
         return Err(Failure::usage(format!(
-            "`--baseline {baseline_name}`: `{}` has no routine `{baseline_name}`{hint}",
+            "`--baseline {baseline}`: `{}` has no routine `{baseline}`{hint}",
             file.display()
         )));
     }
@@ -68,15 +145,15 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
     }
     let ws = &mut loaded.ws;
     let module = loaded.module;
-    let (swept, baseline) = flags::attempt(ws, |ws| {
-        let swept = check::routine_tree(ws, module, &routine_name);
-        let baseline = check::routine_tree(ws, module, &baseline_name);
-        swept.zip(baseline)
+    let (swept, baseline_tree) = flags::attempt(ws, |ws| {
+        let swept = check::routine_tree(ws, module, &routine);
+        let baseline_tree = check::routine_tree(ws, module, &baseline);
+        swept.zip(baseline_tree)
     })
     .map_err(|diags| Failure::diagnostics(Code::User, &ws.sources, diags))?;
     // The settings are the routine with the `--set` values in: what does not check is in a flag.
     let settings = flags::attempt(ws, |ws| {
-        settings::build(ws, module, &swept, &baseline, controller.as_ref(), &axes)
+        settings::build(ws, module, &swept, &baseline_tree, controller.as_ref(), &axes)
     })
     .map_err(|diags| Failure::diagnostics(Code::Usage, &ws.sources, diags))?;
     let source = ws.sources.get(loaded.routine.span.file).text.clone();
@@ -94,64 +171,58 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
             );
         }
     }
-    let plan = Plan {
-        settings: prepared.len(),
-        terrains: terrains.len(),
-        trials: args.trials,
-    };
-    let shard = args.shard.unwrap_or(Shard::WHOLE);
-    let dir = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(if shard == Shard::WHOLE {
-            format!("sweep-{routine_name}")
-        } else {
-            format!("sweep-{routine_name}-{}-of-{}", shard.index, shard.count)
-        })
-    });
-    std::fs::create_dir_all(&dir)
-        .map_err(|err| Failure::user(format!("cannot create `{}`: {err}", dir.display())))?;
-    let mut manifest = Manifest {
+    Ok(Resolved {
+        axes,
+        routine,
+        baseline,
+        terrain_texts,
+        terrains,
+        prepared,
+        source,
+    })
+}
+
+/// `sweep-ROUTINE`, or `sweep-ROUTINE-K-of-N` for a shard.
+fn default_dir(routine: &str, shard: Shard) -> PathBuf {
+    PathBuf::from(if shard == Shard::WHOLE {
+        format!("sweep-{routine}")
+    } else {
+        format!("sweep-{routine}-{}-of-{}", shard.index, shard.count)
+    })
+}
+
+/// `sweep.json`: everything that identifies the sweep, so shards can be checked to belong
+/// together; `complete` is set once the trials ran.
+fn manifest(args: &SweepArgs, file: &Path, sweep: &Resolved, jobs: usize, shard: Shard) -> Manifest {
+    Manifest {
         shovel: env!("CARGO_PKG_VERSION").to_owned(),
         file: file.display().to_string(),
-        source_fnv64: fnv64(&source),
-        routine: routine_name.clone(),
-        baseline: baseline_name,
+        source_fnv64: fnv64(&sweep.source),
+        routine: sweep.routine.clone(),
+        baseline: sweep.baseline.clone(),
         controller: args.controller.clone(),
-        axes: axes
+        axes: sweep
+            .axes
             .iter()
             .map(|a| AxisRecord {
                 key: a.key.clone(),
                 values: a.values.clone(),
             })
             .collect(),
-        settings: prepared.iter().map(|p| p.setting.label.clone()).collect(),
-        terrains: terrain_texts.clone(),
+        settings: sweep.prepared.iter().map(|p| p.setting.label.clone()).collect(),
+        terrains: sweep.terrain_texts.clone(),
         trials: args.trials,
         seed: args.seed,
-        jobs: plan.len(),
+        jobs,
         shard,
         complete: false,
-    };
+    }
+}
 
-    let todo = plan.jobs(shard).count();
-    let bar = progress_bar(todo as u64);
-    let on_done = || bar.inc(1);
-    let done = runner::run(
-        &prepared,
-        &Run {
-            plan,
-            shard,
-            terrains: &terrains,
-            seed: args.seed,
-            interrupt: &interrupt,
-            on_done: &on_done,
-        },
-    );
-    bar.finish_and_clear();
-    let interrupted = interrupt.load(Ordering::Relaxed);
-    manifest.complete = done.len() == todo;
-
-    let mut failed_jobs = 0usize;
-    for (job, outcome) in &done {
+/// Prints each job that could not run or ended in a guard trip or a failure; returns how many.
+fn report_failed_jobs(sweep: &Resolved, seed: u64, done: &[(Job, JobOutcome)]) -> usize {
+    let mut failed = 0;
+    for (job, outcome) in done {
         let problem = match outcome {
             JobOutcome::Error(message) => Some(message.clone()),
             JobOutcome::Ran(m) if matches!(m.ending, "guard" | "failed") => {
@@ -163,31 +234,14 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
             eprintln!(
                 "error: job {} (setting `{}`, terrain `{}`, seed {}): {problem}",
                 job.index,
-                prepared[job.setting].setting.label,
-                terrain_texts[job.terrain],
-                job.seed(args.seed)
+                sweep.prepared[job.setting].setting.label,
+                sweep.terrain_texts[job.terrain],
+                job.seed(seed)
             );
-            failed_jobs += 1;
+            failed += 1;
         }
     }
-    let table = sweep::table(&axes, &prepared, &terrain_texts, args.seed, &done);
-    let written = write_results(&dir, &manifest, &table, shard == Shard::WHOLE);
-    if interrupted {
-        let failure = Failure::interrupted(format!(
-            "{} of {todo} trials finished and are written to `{}`",
-            done.len(),
-            dir.display()
-        ));
-        return Err(match written {
-            Err(message) => failure.with_note(format!("error: {message}")),
-            Ok(()) => failure,
-        });
-    }
-    written.map_err(Failure::user)?;
-    if failed_jobs > 0 {
-        return Err(Failure::printed(Code::User));
-    }
-    Ok(())
+    failed
 }
 
 /// Writes the CSV, the manifest and (for a whole sweep) the figure; prints the summary.
