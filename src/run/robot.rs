@@ -411,3 +411,146 @@ pub fn runtime_name(state: u32) -> &'static str {
         _ => "UNKNOWN",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::backend::ur5e::link::{BIT_PROTECTIVE_STOP, BITS_EMERGENCY_STOP};
+
+    /// A controller ready for a routine: RUNNING, NORMAL, no program playing, slider at 100 %.
+    fn ready() -> RobotState {
+        RobotState {
+            timestamp: 0.0,
+            q: [0.0; 6],
+            qd: [0.0; 6],
+            tcp_pose: [0.0; 6],
+            tcp_force: [0.0; 6],
+            target_q: [0.0; 6],
+            robot_mode: ROBOT_MODE_RUNNING,
+            safety_mode: SAFETY_MODE_NORMAL,
+            safety_bits: 1,
+            runtime_state: 1,
+            robot_status_bits: 0,
+            speed_scaling: 1.0,
+            speed_fraction: 1.0,
+            program_state: 0,
+            applied_sequence: 0,
+        }
+    }
+
+    /// Each reason the robot may not start, in the order they are checked, and none when ready.
+    #[test]
+    fn the_robot_starts_only_running_normal_idle_and_at_full_speed() {
+        assert_eq!(abnormal(&ready()), None);
+        let powered_off = RobotState {
+            robot_mode: 3,
+            ..ready()
+        };
+        let reason = abnormal(&powered_off).expect("not running");
+        assert!(
+            reason.starts_with("robot mode is POWER_OFF, not RUNNING"),
+            "{reason}"
+        );
+        let protective = RobotState {
+            safety_bits: BIT_PROTECTIVE_STOP,
+            ..ready()
+        };
+        let emergency = RobotState {
+            safety_bits: BITS_EMERGENCY_STOP & (1 << 6),
+            ..ready()
+        };
+        let reduced = RobotState {
+            safety_mode: 2,
+            ..ready()
+        };
+        for (state, mode) in [
+            (protective, "NORMAL"),
+            (emergency, "NORMAL"),
+            (reduced, "REDUCED"),
+        ] {
+            let reason = abnormal(&state).expect("a stop or a reduced mode");
+            assert!(reason.starts_with(&format!("safety mode is {mode}:")), "{reason}");
+        }
+        let playing = RobotState {
+            runtime_state: RUNTIME_PLAYING,
+            ..ready()
+        };
+        assert!(abnormal(&playing).expect("playing").contains("already running"));
+        // The slider: 99.95 % is 100 % within the tolerance; 99 % is not.
+        let nearly = RobotState {
+            speed_fraction: 0.9995,
+            ..ready()
+        };
+        assert_eq!(abnormal(&nearly), None);
+        for fraction in [0.99, 1.01] {
+            let slider = RobotState {
+                speed_fraction: fraction,
+                ..ready()
+            };
+            let reason = abnormal(&slider).expect("the slider");
+            assert!(reason.contains(&format!("{:.0} %", fraction * 100.0)), "{reason}");
+        }
+    }
+
+    /// The names of UR's robot modes, safety modes and program states (the RTDE guide's
+    /// `robot_mode`, `safety_mode` and `runtime_state` values), and UNKNOWN outside them.
+    #[test]
+    fn every_ur_mode_and_state_has_its_name() {
+        let robot = [
+            "NO_CONTROLLER",
+            "DISCONNECTED",
+            "CONFIRM_SAFETY",
+            "BOOTING",
+            "POWER_OFF",
+            "POWER_ON",
+            "IDLE",
+            "BACKDRIVE",
+            "RUNNING",
+            "UPDATING_FIRMWARE",
+        ];
+        for (mode, name) in (-1..).zip(robot) {
+            assert_eq!(robot_mode_name(mode), name, "robot mode {mode}");
+        }
+        assert_eq!(robot_mode_name(9), "UNKNOWN");
+        let safety = [
+            "NORMAL",
+            "REDUCED",
+            "PROTECTIVE_STOP",
+            "RECOVERY",
+            "SAFEGUARD_STOP",
+            "SYSTEM_EMERGENCY_STOP",
+            "ROBOT_EMERGENCY_STOP",
+            "VIOLATION",
+            "FAULT",
+            "VALIDATE_JOINT_ID",
+            "UNDEFINED",
+            "AUTOMATIC_MODE_SAFEGUARD_STOP",
+            "SYSTEM_THREE_POSITION_ENABLING_STOP",
+        ];
+        for (mode, name) in (1..).zip(safety) {
+            assert_eq!(safety_mode_name(mode), name, "safety mode {mode}");
+        }
+        assert_eq!(safety_mode_name(0), "UNKNOWN");
+        let runtime = ["STOPPING", "STOPPED", "PLAYING", "PAUSING", "PAUSED", "RESUMING"];
+        for (state, name) in (0..).zip(runtime) {
+            assert_eq!(runtime_name(state), name, "runtime state {state}");
+        }
+        assert_eq!(runtime_name(6), "UNKNOWN");
+    }
+
+    #[test]
+    fn the_report_names_every_mode_and_the_slider_in_percent() {
+        let report = RobotReport {
+            version: "5.15.0".into(),
+            robot_mode: 7,
+            safety_mode: 3,
+            runtime_state: 1,
+            speed_fraction: 0.5,
+            joints: [0.0; 6],
+        };
+        assert_eq!(
+            report.to_string(),
+            "controller 5.15.0, robot mode RUNNING, safety mode PROTECTIVE_STOP, program STOPPED, speed slider 50 %"
+        );
+    }
+}
