@@ -70,3 +70,33 @@ impl CompileError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hints say what to change for the errors a user can cause by a value; the guards
+    /// against what the checker already refuses have none.
+    #[test]
+    fn each_error_a_value_can_cause_has_its_hint() {
+        let too_long = CompileError::TooLong {
+            motion: "drag",
+            duration: 4000.0,
+        };
+        assert_eq!(
+            too_long.hint(),
+            Some("raise the phase speeds or shorten the motion")
+        );
+        let sharp = CompileError::DiveTooSharp {
+            curve: 1e-12,
+            drag_length: 0.25,
+        };
+        assert_eq!(sharp.hint(), Some("use `dive: off`, or a larger `curve`"));
+        let above = CompileError::RotationAboveLift {
+            reached: 0.12,
+            lift: 0.1,
+        };
+        assert!(above.hint().is_some_and(|h| h.contains("scoop.lift")));
+        assert_eq!(CompileError::Untimeable { motion: "drag" }.hint(), None);
+    }
+}
