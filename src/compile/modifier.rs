@@ -106,3 +106,27 @@ pub trait Modifier {
     /// The name errors use (`swivel`, `twist`, a primitive's name).
     fn name(&self) -> &str;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Scaling an offset scales every component; adding adds them.
+    #[test]
+    fn an_offset_scales_and_adds_componentwise() {
+        let offset = Offset {
+            yaw: 1.0,
+            pitch: 2.0,
+            roll: 3.0,
+            translation: Vector3::new(4.0, 5.0, 6.0),
+        };
+        let half = offset * 0.5;
+        assert_eq!(
+            (half.yaw, half.pitch, half.roll, half.translation),
+            (0.5, 1.0, 1.5, Vector3::new(2.0, 2.5, 3.0))
+        );
+        let mut sum = half;
+        sum += half;
+        assert_eq!(sum, offset);
+    }
+}

@@ -66,5 +66,7 @@ mod tests {
         assert!((twist.roll - PI / 8.0 * (PI / 4.0).sin()).abs() < 1e-15);
         assert_eq!((twist.yaw, twist.pitch), (0.0, 0.0));
         assert_eq!(Swivel(wave).offset(0.0, &CONTEXT), Offset::ZERO);
+        // The names a non-finite offset's error gives.
+        assert_eq!((Swivel(wave).name(), Twist(wave).name()), ("swivel", "twist"));
     }
 }
