@@ -366,6 +366,30 @@ fn rotation_above_the_lift_height_is_an_error() {
     assert!(error.hint().is_some_and(|h| h.contains("pivot")));
 }
 
+/// The limits the language allows — a drag of length 0 (`length: >= 0`) and a scoop that does
+/// not turn (`close: 0 deg`) — compile to finite poses: a motion of length zero is complete at
+/// its start, never 0/0.
+#[test]
+fn a_zero_drag_and_a_zero_turn_compile_to_finite_poses() {
+    let mut routine = paper_routine();
+    routine.drag = Some(Drag {
+        length: 0.0,
+        speed: 0.04,
+    });
+    routine.scoop.close = 0.0;
+    let trajectory = compile(&routine).expect("a zero drag and no turn compile");
+    for sample in &trajectory.samples {
+        let pose = &sample.pose;
+        assert!(
+            pose.translation.vector.iter().all(|v| v.is_finite())
+                && pose.rotation.coords.iter().all(|v| v.is_finite()),
+            "a non-finite pose at t = {} s",
+            sample.t
+        );
+    }
+    invariants(&routine, &trajectory).unwrap();
+}
+
 /// Nonsense the checker should have caught is an error, never a panic or a hang.
 #[test]
 fn degenerate_routines_are_errors() {
