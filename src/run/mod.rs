@@ -320,16 +320,21 @@ mod tests {
         ));
     }
 
-    /// A steady 5 N lift everywhere, under every limit.
-    struct SteadyLift;
+    /// The same wrench everywhere, holding nothing.
+    struct Steady(Vector6<f64>);
 
-    impl crate::backend::sim::Medium for SteadyLift {
+    impl crate::backend::sim::Medium for Steady {
         fn step(&mut self, _: &Pose, _: &Pose, _: f64) -> Vector6<f64> {
-            Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.0)
+            self.0
         }
         fn held_volume(&self) -> f64 {
             0.0
         }
+    }
+
+    /// A steady 5 N lift everywhere, under every limit.
+    fn steady_lift() -> Steady {
+        Steady(Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.0))
     }
 
     /// The spring (750 N/m) holds the tool 6.7 mm off the final pose under a steady 5 N, more
@@ -337,7 +342,7 @@ mod tests {
     /// plan, and counts as complete.
     #[test]
     fn a_tool_held_off_the_final_pose_ends_on_the_settle_timeout_3_s_after_the_plan() {
-        let (trajectory, outcome) = run_on(&paper_routine(), SteadyLift, false);
+        let (trajectory, outcome) = run_on(&paper_routine(), steady_lift(), false);
         assert_eq!(outcome.ending, Ending::SettleTimeout);
         let last = trajectory.samples.len() as u64 - 1;
         assert_eq!(outcome.ticks, last + 1500, "3 s at 2 ms");
@@ -391,15 +396,8 @@ mod tests {
 
     /// Pushes the tool back along +x (against the drag, which runs toward the base) with 30 N:
     /// under every limit, and enough to hold the spring 4 cm short of the plan.
-    struct HeldBack;
-
-    impl crate::backend::sim::Medium for HeldBack {
-        fn step(&mut self, _: &Pose, _: &Pose, _: f64) -> Vector6<f64> {
-            Vector6::new(30.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        }
-        fn held_volume(&self) -> f64 {
-            0.0
-        }
+    fn held_back() -> Steady {
+        Steady(Vector6::new(30.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     }
 
     /// A run that outlasts its plan counts as complete (100 %), by the rule, even where the
@@ -408,7 +406,7 @@ mod tests {
     fn a_settle_timeout_is_complete_even_short_of_the_end_and_lasts_its_ticks() {
         let mut routine = paper_routine();
         routine.controller.kind = crate::routine::ControllerKind::Impedance;
-        let (trajectory, outcome) = run_on(&routine, HeldBack, false);
+        let (trajectory, outcome) = run_on(&routine, held_back(), false);
         assert_eq!(outcome.ending, Ending::SettleTimeout);
         assert_eq!(outcome.completion, 100.0);
         let mut progress = crate::run::progress::Progress::new();
