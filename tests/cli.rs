@@ -33,8 +33,9 @@ impl Run {
 }
 
 #[test]
-fn check_of_the_library_succeeds() {
-    let run = Run::new(&["check", "scripts/"]);
+fn check_of_the_library_and_the_stdlib_succeeds() {
+    // The stdlib's sources on disk are checked as the stdlib's own: `defaults routine` is allowed.
+    let run = Run::new(&["check", "scripts/", "stdlib/"]);
     assert_eq!(run.code(), 0, "{}", run.stderr());
     assert!(run.stderr().contains("0 errors"), "{}", run.stderr());
 }

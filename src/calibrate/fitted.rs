@@ -10,6 +10,7 @@
 use crate::check::calibration::params::{format_value, item_paths};
 use crate::check::calibration::spec::{Calibration, FreeParam};
 use crate::check::scope::{ModuleId, Workspace};
+use crate::check::tree::ItemKind;
 use crate::check::tree::{Node, NodeKind};
 use crate::units::Dim;
 use std::path::{Path, PathBuf};
@@ -84,9 +85,9 @@ struct Names<'w> {
 impl Names<'_> {
     /// The module that defines the item `kind` `name` as the calibration's file sees it: its
     /// own items and `use` bindings first, then other scripts', then the stdlib's.
-    fn module_of(&self, kind: &str, name: &str) -> Option<ModuleId> {
+    fn module_of(&self, kind: ItemKind, name: &str) -> Option<ModuleId> {
         let modules = &self.ws.modules;
-        let defines = |m: ModuleId| modules[m].definition(name).is_some_and(|d| d.kind.name == kind);
+        let defines = |m: ModuleId| modules[m].definition(name).is_some_and(|d| d.kind == kind);
         if let Some((m, item)) = self.ws.item_home(self.home, name)
             && item == name
             && defines(m)
@@ -102,7 +103,7 @@ impl Names<'_> {
     }
 
     /// `source::wet`, `std::terrains::pebbles`.
-    fn reference(&mut self, kind: &str, name: &str) -> String {
+    fn reference(&mut self, kind: ItemKind, name: &str) -> String {
         let Some(m) = self.module_of(kind, name) else {
             return name.to_owned();
         };
@@ -120,7 +121,7 @@ impl Names<'_> {
     }
 
     /// The item's own expanded tree.
-    fn tree(&mut self, kind: &str, name: &str) -> Option<Node> {
+    fn tree(&mut self, kind: ItemKind, name: &str) -> Option<Node> {
         let m = self.module_of(kind, name)?;
         self.ws.resolve_item(m, name).map(Rc::unwrap_or_clone)
     }
@@ -235,8 +236,8 @@ fn print(node: &Node, depth: usize, names: &mut Names<'_>) -> Option<String> {
             block.render(depth)
         }
         NodeKind::Item { kind, name, .. } => {
-            let reference = names.reference(kind, name);
-            let base = names.tree(kind, name)?;
+            let reference = names.reference(*kind, name);
+            let base = names.tree(*kind, name)?;
             let mut block = Block::default();
             diff(&base, node, depth, &mut Vec::new(), &mut block, names);
             if block.0.is_empty() {
@@ -311,10 +312,10 @@ pub fn text(
     let free: Vec<(&FreeParam, f64)> = calibration.free.iter().zip(values.iter().copied()).collect();
     let mut items = String::new();
     // The fitted items terrains use (models): each derived once, every terrain refers to it.
-    let mut nested: Vec<(&str, &str)> = Vec::new();
+    let mut nested: Vec<(ItemKind, &str)> = Vec::new();
     for (p, _) in &free {
-        if p.kind != "terrain" && !nested.contains(&(p.kind.as_str(), p.item.as_str())) {
-            nested.push((&p.kind, &p.item));
+        if p.kind != ItemKind::Terrain && !nested.contains(&(p.kind, p.item.as_str())) {
+            nested.push((p.kind, &p.item));
         }
     }
     for &(kind, item) in &nested {
@@ -335,7 +336,7 @@ pub fn text(
         let tree = &cell.terrain;
         let touched = free
             .iter()
-            .any(|(p, _)| !item_paths(tree, &p.kind, &p.item).is_empty());
+            .any(|(p, _)| !item_paths(tree, p.kind, &p.item).is_empty());
         if !touched || done.iter().any(|t| same(t, tree)) {
             continue;
         }
@@ -349,7 +350,7 @@ pub fn text(
         taken.push(name.clone());
         let mut block = Block::default();
         // What the cell wrote over the item (`terrain: gravel { density: ... }`).
-        if let Some(base) = names.tree("terrain", &cell.terrain_name) {
+        if let Some(base) = names.tree(ItemKind::Terrain, &cell.terrain_name) {
             diff(&base, tree, 0, &mut Vec::new(), &mut block, &mut names);
         }
         for &(kind, item) in &nested {
@@ -370,15 +371,15 @@ pub fn text(
                 block.set(&path, text);
             }
         }
-        let own = item_paths(tree, "terrain", &cell.terrain_name)
+        let own = item_paths(tree, ItemKind::Terrain, &cell.terrain_name)
             .iter()
             .any(Vec::is_empty);
         for (p, v) in &free {
-            if own && p.kind == "terrain" && p.item == cell.terrain_name {
+            if own && p.kind == ItemKind::Terrain && p.item == cell.terrain_name {
                 block.set(&p.path, format_value(p, *v));
             }
         }
-        let reference = names.reference("terrain", &cell.terrain_name);
+        let reference = names.reference(ItemKind::Terrain, &cell.terrain_name);
         items.push_str(&format!("terrain {name} = {reference} {};\n\n", block.render(0)));
     }
     let uses = names.use_lines();

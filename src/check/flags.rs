@@ -9,6 +9,7 @@ use super::scope::ModuleId;
 use super::scope::Workspace;
 use super::terrain::read_terrain;
 use super::tree::{Node, NodeKind};
+use crate::check::tree::ItemKind;
 use crate::diag::{Diagnostic, has_errors};
 use crate::routine::Controller;
 use crate::terrain::spec::Terrain;
@@ -34,7 +35,7 @@ pub fn item<T>(
     module: Option<ModuleId>,
     flag: &str,
     text: &str,
-    kind: &str,
+    kind: ItemKind,
     read: impl FnOnce(&Node, &mut Vec<Diagnostic>) -> Option<T>,
 ) -> Result<T, Vec<Diagnostic>> {
     attempt(ws, |ws| {
@@ -42,7 +43,7 @@ pub fn item<T>(
             Some(module) => ws.eval_text_in(module, flag, text),
             None => ws.eval_text(flag, text),
         }?;
-        let is_kind = matches!(&node.kind, NodeKind::Item { kind: k, .. } if &**k == kind);
+        let is_kind = matches!(&node.kind, NodeKind::Item { kind: k, .. } if *k == kind);
         if !is_kind {
             ws.diagnostics.push(
                 Diagnostic::error(
@@ -67,7 +68,7 @@ pub fn terrain(
     flag: &str,
     text: &str,
 ) -> Result<Terrain, Vec<Diagnostic>> {
-    item(ws, module, flag, text, "terrain", read_terrain)
+    item(ws, module, flag, text, ItemKind::Terrain, read_terrain)
 }
 
 /// `--controller TEXT`.
@@ -76,7 +77,14 @@ pub fn controller(
     module: Option<ModuleId>,
     text: &str,
 ) -> Result<Controller, Vec<Diagnostic>> {
-    item(ws, module, "--controller", text, "controller", read_controller)
+    item(
+        ws,
+        module,
+        "--controller",
+        text,
+        ItemKind::Controller,
+        read_controller,
+    )
 }
 
 /// `--controller TEXT` as its checked value tree (a sweep merges it into every setting).
@@ -85,9 +93,14 @@ pub fn controller_tree(
     module: Option<ModuleId>,
     text: &str,
 ) -> Result<Node, Vec<Diagnostic>> {
-    item(ws, module, "--controller", text, "controller", |node, diags| {
-        read_controller(node, diags).map(|_| node.clone())
-    })
+    item(
+        ws,
+        module,
+        "--controller",
+        text,
+        ItemKind::Controller,
+        |node, diags| read_controller(node, diags).map(|_| node.clone()),
+    )
 }
 
 #[cfg(test)]

@@ -62,10 +62,10 @@ pub fn check_module(ws: &mut Workspace, module: ModuleId) -> Vec<Routine> {
 /// Checks every item a module defines; returns its routines and its tests (those that checked
 /// cleanly).
 pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>, Vec<TestSpec>) {
-    let definitions: Vec<(Option<ItemKind>, String)> = ws.modules[module]
+    let definitions: Vec<(ItemKind, String)> = ws.modules[module]
         .definitions
         .iter()
-        .map(|d| (ItemKind::of(&d.kind.name), d.name.name.clone()))
+        .map(|d| (d.kind, d.syntax.name.name.clone()))
         .collect();
     let mut routines = Vec::new();
     let mut tests = Vec::new();
@@ -74,9 +74,6 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
             continue;
         };
         let mut diags: Vec<Diagnostic> = Vec::new();
-        let Some(kind) = kind else {
-            continue;
-        };
         match kind {
             ItemKind::Routine => {
                 if let Some(r) = finish_routine(ws, &node) {

@@ -9,6 +9,7 @@ use super::scope::Workspace;
 use super::terrain::read_terrain;
 use super::test_spec::{Expectation, Metric, TestSpec};
 use super::tree::{Map, Node, NodeKind};
+use crate::check::tree::ItemKind;
 use crate::diag::{Diagnostic, suggest};
 use crate::units::Dim;
 
@@ -24,14 +25,14 @@ pub fn read_test(ws: &mut Workspace, node: &Node) -> Option<TestSpec> {
     let mut diags = Vec::new();
     let mut f = Fields::new(format!("test `{name}`"), fields, node.span);
 
-    let routine_node = item_field(&mut f, "routine", "routine", &mut diags);
+    let routine_node = item_field(&mut f, "routine", ItemKind::Routine, &mut diags);
     let controller = f
         .map
         .get("controller")
-        .and_then(|_| item_field(&mut f, "controller", "controller", &mut diags))
+        .and_then(|_| item_field(&mut f, "controller", ItemKind::Controller, &mut diags))
         .and_then(|n| read_controller(n, &mut diags));
     let terrain_node = match f.map.get("terrain") {
-        Some(_) => item_field(&mut f, "terrain", "terrain", &mut diags).cloned(),
+        Some(_) => item_field(&mut f, "terrain", ItemKind::Terrain, &mut diags).cloned(),
         None => ws.std_item("terrains", "pebbles"),
     };
     let terrain = terrain_node.and_then(|n| read_terrain(&n, &mut diags));
@@ -68,7 +69,7 @@ pub fn read_test(ws: &mut Workspace, node: &Node) -> Option<TestSpec> {
 pub(super) fn item_field<'a>(
     f: &mut Fields<'a>,
     key: &'a str,
-    kind: &str,
+    kind: ItemKind,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<&'a Node> {
     let owner = f.owner.clone();
@@ -82,7 +83,7 @@ pub(super) fn item_field<'a>(
         return None;
     };
     match &node.kind {
-        NodeKind::Item { kind: k, .. } if &**k == kind => Some(node),
+        NodeKind::Item { kind: k, .. } if *k == kind => Some(node),
         NodeKind::Error => None,
         NodeKind::Item { kind: k, name, .. } => {
             diags.push(

@@ -7,6 +7,67 @@ use crate::source::Span;
 use crate::units::Quantity;
 use std::rc::Rc;
 
+/// The kinds of item the language knows; `defaults` is the stdlib's own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ItemKind {
+    Controller,
+    Routine,
+    Terrain,
+    Tool,
+    Cell,
+    Test,
+    Model,
+    Calibration,
+    Defaults,
+}
+
+impl ItemKind {
+    pub const ALL: [ItemKind; 9] = [
+        ItemKind::Controller,
+        ItemKind::Routine,
+        ItemKind::Terrain,
+        ItemKind::Tool,
+        ItemKind::Cell,
+        ItemKind::Test,
+        ItemKind::Model,
+        ItemKind::Calibration,
+        ItemKind::Defaults,
+    ];
+
+    /// The keyword that starts the item (`routine`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ItemKind::Controller => "controller",
+            ItemKind::Routine => "routine",
+            ItemKind::Terrain => "terrain",
+            ItemKind::Tool => "tool",
+            ItemKind::Cell => "cell",
+            ItemKind::Test => "test",
+            ItemKind::Model => "model",
+            ItemKind::Calibration => "calibration",
+            ItemKind::Defaults => "defaults",
+        }
+    }
+
+    pub fn of(keyword: &str) -> Option<ItemKind> {
+        ItemKind::ALL.into_iter().find(|k| k.name() == keyword)
+    }
+
+    /// The kinds a script may define (`defaults` is the stdlib's).
+    pub(crate) fn in_scripts() -> impl Iterator<Item = &'static str> {
+        ItemKind::ALL
+            .into_iter()
+            .filter(|k| *k != ItemKind::Defaults)
+            .map(ItemKind::name)
+    }
+}
+
+impl std::fmt::Display for ItemKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {
     pub kind: NodeKind,
@@ -24,7 +85,7 @@ pub enum NodeKind {
     Map(Map),
     /// A named item, expanded: its kind (`controller`), name and fields.
     Item {
-        kind: Rc<str>,
+        kind: ItemKind,
         name: Rc<str>,
         fields: Map,
     },

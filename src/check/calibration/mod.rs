@@ -16,6 +16,7 @@ use super::scope::{Lookup, Workspace};
 use super::terrain::read_terrain;
 use super::test_item::{MAX_TRIALS, count, item_field};
 use super::tree::{Entry, Map, Node, NodeKind};
+use crate::check::tree::ItemKind;
 use crate::diag::{Diagnostic, has_errors, suggest};
 use crate::parse::{self, ast};
 use crate::source::{FileId, Span};
@@ -160,11 +161,11 @@ fn read_cell(
         map,
         entry.value.span,
     );
-    let routine_node = item_field(&mut f, "routine", "routine", diags);
-    let terrain_node = item_field(&mut f, "terrain", "terrain", diags);
+    let routine_node = item_field(&mut f, "routine", ItemKind::Routine, diags);
+    let terrain_node = item_field(&mut f, "terrain", ItemKind::Terrain, diags);
     let terrain_ok = terrain_node.and_then(|n| read_terrain(n, diags)).is_some();
     let controller = f.node("controller").map(|_| {
-        item_field(&mut f, "controller", "controller", diags).and_then(|n| read_controller(n, diags))
+        item_field(&mut f, "controller", ItemKind::Controller, diags).and_then(|n| read_controller(n, diags))
     });
     let trials = count(
         &mut f,
@@ -299,7 +300,7 @@ fn read_free(
             .iter()
             .enumerate()
             .flat_map(|(i, cell)| {
-                item_paths(&cell.terrain, &kind, &item)
+                item_paths(&cell.terrain, kind, &item)
                     .into_iter()
                     .map(move |p| (i, p.iter().map(|k| k.to_string()).collect()))
             })
@@ -313,7 +314,7 @@ fn read_free(
                 .filter(|c| c.role == Role::Fit)
                 .map(|c| format!("`{}`", c.terrain_name))
                 .collect();
-            let what = if kind == "terrain" {
+            let what = if kind == ItemKind::Terrain {
                 format!("no fitted cell runs on the terrain `{item}`")
             } else {
                 format!("no fitted cell's terrain uses the {kind} `{item}`")
@@ -329,7 +330,7 @@ fn read_free(
             continue;
         };
         let target = Target {
-            kind: &kind,
+            kind,
             item: &item,
             root: &cells[*first_cell].terrain,
             prefix,
@@ -341,7 +342,7 @@ fn read_free(
     for param in &out {
         let moved = cells
             .iter()
-            .filter(|cell| !item_paths(&cell.terrain, &param.kind, &param.item).is_empty());
+            .filter(|cell| !item_paths(&cell.terrain, param.kind, &param.item).is_empty());
         let problem = moved.into_iter().find_map(|cell| {
             [param.low, param.high]
                 .into_iter()
@@ -367,7 +368,7 @@ fn read_free(
 
 /// The item a `free` key names, looked up like a name written in the file (its scope first,
 /// then the stdlib): its kind and name.
-fn resolve_item(ws: &mut Workspace, entry: &Entry) -> Option<(String, String)> {
+fn resolve_item(ws: &mut Workspace, entry: &Entry) -> Option<(ItemKind, String)> {
     let module = ws.module_of_file(entry.key_span.file)?;
     let path = ast::Path {
         segments: vec![ast::Ident {
@@ -378,7 +379,7 @@ fn resolve_item(ws: &mut Workspace, entry: &Entry) -> Option<(String, String)> {
     };
     match ws.lookup(module, &path) {
         Lookup::Item(node) => match node.kind {
-            NodeKind::Item { kind, name, .. } => Some((kind.to_string(), name.to_string())),
+            NodeKind::Item { kind, name, .. } => Some((kind, name.to_string())),
             _ => None,
         },
         Lookup::Value(_) => {
@@ -395,7 +396,7 @@ fn resolve_item(ws: &mut Workspace, entry: &Entry) -> Option<(String, String)> {
 
 /// The item a free block describes, as it stands in the first fitted cell that uses it.
 struct Target<'a> {
-    kind: &'a str,
+    kind: ItemKind,
     item: &'a str,
     /// That cell's terrain tree and the path from it to the item.
     root: &'a Node,
@@ -597,7 +598,7 @@ fn range(
     }
     Some(FreeParam {
         key,
-        kind: target.kind.to_owned(),
+        kind: target.kind,
         item: target.item.to_owned(),
         path: path.iter().map(|(k, _)| k.clone()).collect(),
         dim,

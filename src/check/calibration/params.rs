@@ -19,6 +19,7 @@
 
 use super::spec::FreeParam;
 use crate::check::terrain::read_terrain;
+use crate::check::tree::ItemKind;
 use crate::check::tree::{Node, NodeKind, set_path};
 use crate::terrain::spec::Terrain;
 use crate::units::Quantity;
@@ -48,16 +49,16 @@ pub fn coordinate(param: &FreeParam, value: f64) -> f64 {
 
 /// Paths from `root` to every node that is the expanded item `kind` `name` (the root itself is
 /// the empty path).
-pub fn item_paths(root: &Node, kind: &str, name: &str) -> Vec<Vec<Rc<str>>> {
+pub fn item_paths(root: &Node, kind: ItemKind, name: &str) -> Vec<Vec<Rc<str>>> {
     let mut out = Vec::new();
     let mut prefix = Vec::new();
     collect(root, kind, name, &mut prefix, &mut out);
     out
 }
 
-fn collect(node: &Node, kind: &str, name: &str, prefix: &mut Vec<Rc<str>>, out: &mut Vec<Vec<Rc<str>>>) {
+fn collect(node: &Node, kind: ItemKind, name: &str, prefix: &mut Vec<Rc<str>>, out: &mut Vec<Vec<Rc<str>>>) {
     if let NodeKind::Item { kind: k, name: n, .. } = &node.kind
-        && &**k == kind
+        && *k == kind
         && &**n == name
     {
         out.push(prefix.clone());
@@ -76,7 +77,7 @@ pub fn place(terrain: &Node, params: &[FreeParam], values: &[f64]) -> Node {
     let mut tree = terrain.clone();
     for (param, &v) in params.iter().zip(values) {
         let value = Node::new(NodeKind::Quantity(Quantity::new(v, param.dim)), param.span);
-        for prefix in item_paths(terrain, &param.kind, &param.item) {
+        for prefix in item_paths(terrain, param.kind, &param.item) {
             let mut path: Vec<&str> = prefix.iter().map(|k| &**k).collect();
             path.extend(param.path.iter().map(String::as_str));
             set_path(&mut tree, &path, value.clone());
@@ -144,7 +145,7 @@ pub(crate) mod tests {
     use std::f64::consts::PI;
 
     pub(crate) fn param(
-        kind: &str,
+        kind: ItemKind,
         item: &str,
         path: &[&str],
         dim: Dim,
@@ -152,7 +153,7 @@ pub(crate) mod tests {
     ) -> FreeParam {
         FreeParam {
             key: format!("{item}.{}", path.join(".")),
-            kind: kind.into(),
+            kind,
             item: item.into(),
             path: path.iter().map(|s| (*s).to_owned()).collect(),
             dim,
@@ -167,7 +168,7 @@ pub(crate) mod tests {
     #[test]
     fn the_ends_map_to_the_range_ends_and_the_inside_is_linear() {
         let p = param(
-            "terrain",
+            ItemKind::Terrain,
             "pebbles",
             &["friction"],
             Dim::ANGLE,
@@ -189,7 +190,13 @@ pub(crate) mod tests {
 
     #[test]
     fn every_coordinate_maps_into_the_range() {
-        let p = param("terrain", "pebbles", &["grain"], Dim::LENGTH, (0.003, 0.008));
+        let p = param(
+            ItemKind::Terrain,
+            "pebbles",
+            &["grain"],
+            Dim::LENGTH,
+            (0.003, 0.008),
+        );
         let mut u = -1.0e6;
         while u < 1.0e6 {
             let v = value(&p, u);
@@ -213,7 +220,7 @@ pub(crate) mod tests {
         Node::new(NodeKind::Quantity(Quantity::new(v, dim)), Span::default())
     }
 
-    fn item(kind: &str, name: &str, entries: Vec<(&str, Node)>) -> Node {
+    fn item(kind: ItemKind, name: &str, entries: Vec<(&str, Node)>) -> Node {
         let mut fields = Map::default();
         for (k, v) in entries {
             fields.insert(k, Span::default(), v);
@@ -238,7 +245,7 @@ pub(crate) mod tests {
         // nested item of another name that must not move.
         let chains = |scatter| {
             item(
-                "model",
+                ItemKind::Model,
                 "granular",
                 vec![("scatter", quantity(scatter, Dim::NONE))],
             )
@@ -248,7 +255,7 @@ pub(crate) mod tests {
             *name = "other".into();
         }
         let tree = item(
-            "terrain",
+            ItemKind::Terrain,
             "pebbles",
             vec![
                 ("friction", quantity(0.5, Dim::ANGLE)),
@@ -257,8 +264,14 @@ pub(crate) mod tests {
             ],
         );
         let params = [
-            param("terrain", "pebbles", &["friction"], Dim::ANGLE, (0.4, 0.7)),
-            param("model", "granular", &["scatter"], Dim::NONE, (0.2, 1.2)),
+            param(
+                ItemKind::Terrain,
+                "pebbles",
+                &["friction"],
+                Dim::ANGLE,
+                (0.4, 0.7),
+            ),
+            param(ItemKind::Model, "granular", &["scatter"], Dim::NONE, (0.2, 1.2)),
         ];
         let placed = place(&tree, &params, &[0.6, 0.9]);
         let q = |n: Option<&Node>| match n.map(|n| &n.kind) {
@@ -271,15 +284,19 @@ pub(crate) mod tests {
         // The placed model is still the item `model granular` (kind and name kept).
         assert!(matches!(
             &at(&placed, &["model"]).map(|n| &n.kind),
-            Some(NodeKind::Item { kind, name, .. }) if &**kind == "model" && &**name == "granular"
+            Some(NodeKind::Item { kind, name, .. }) if *kind == ItemKind::Model && &**name == "granular"
         ));
-        assert_eq!(item_paths(&tree, "model", "granular").len(), 1);
+        assert_eq!(item_paths(&tree, ItemKind::Model, "granular").len(), 1);
         assert_eq!(
-            item_paths(&tree, "terrain", "pebbles"),
+            item_paths(&tree, ItemKind::Terrain, "pebbles"),
             vec![Vec::<Rc<str>>::new()]
         );
         // A terrain of another name is not moved.
-        let gravel = item("terrain", "gravel", vec![("friction", quantity(0.5, Dim::ANGLE))]);
+        let gravel = item(
+            ItemKind::Terrain,
+            "gravel",
+            vec![("friction", quantity(0.5, Dim::ANGLE))],
+        );
         assert_eq!(place(&gravel, &params[..1], &[0.6]), gravel);
     }
 
@@ -302,7 +319,7 @@ pub(crate) mod tests {
             ("", 1.0, (1.0, 3.0), 2.0, "2"),
         ];
         for (text, scale, range, value, printed) in cases {
-            let mut p = param("terrain", "pebbles", &["x"], Dim::NONE, range);
+            let mut p = param(ItemKind::Terrain, "pebbles", &["x"], Dim::NONE, range);
             p.unit = DisplayUnit {
                 text: text.into(),
                 scale,
@@ -310,7 +327,7 @@ pub(crate) mod tests {
             assert_eq!(format_value(&p, value), printed);
         }
         let p = param(
-            "terrain",
+            ItemKind::Terrain,
             "pebbles",
             &["friction"],
             Dim::ANGLE,

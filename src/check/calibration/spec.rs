@@ -4,6 +4,7 @@
 //! settings and the optimiser's. Terrains stay value trees here: candidates are placed into them
 //! by path and read back by the checker's terrain reader ([`super::params`]).
 
+use crate::check::tree::ItemKind;
 use crate::check::tree::Node;
 use crate::routine::Routine;
 use crate::source::Span;
@@ -88,7 +89,7 @@ pub struct FreeParam {
     /// `pebbles.friction`, `granular.chains.scatter`.
     pub key: String,
     /// The kind and name of the item it belongs to (`terrain`, `pebbles`).
-    pub kind: String,
+    pub kind: ItemKind,
     pub item: String,
     /// The field's path inside that item (`["friction"]`, `["chains", "scatter"]`).
     pub path: Vec<String>,

@@ -2,6 +2,7 @@
 //! … }`), the override deep-merged on top, the result cached; a derivation cycle is reported
 //! once, at the item that closes it.
 
+use super::ItemKind;
 use super::{CONTROLLER_TYPES, Lookup, ModuleId, Workspace};
 use crate::check::tree::{Map, Node, NodeKind, merge};
 use crate::diag::Diagnostic;
@@ -17,6 +18,7 @@ impl Workspace {
             return done.clone();
         }
         let def = self.modules[module].definition(name)?.clone();
+        let (kind, def) = (def.kind, def.syntax);
         if !self.resolving.insert(key.clone()) {
             self.diagnostics.push(
                 Diagnostic::error(def.name.span, format!("`{name}` derives from itself"))
@@ -26,17 +28,21 @@ impl Workspace {
             self.resolved.insert(key, None);
             return None;
         }
-        let result = self.build_item(module, &def).map(Rc::new);
+        let result = self.build_item(module, kind, &def).map(Rc::new);
         self.resolving.remove(&key);
         self.resolved.insert(key, result.clone());
         result
     }
 
-    pub(super) fn build_item(&mut self, module: ModuleId, def: &ast::Definition) -> Option<Node> {
-        let kind = def.kind.name.clone();
+    pub(super) fn build_item(
+        &mut self,
+        module: ModuleId,
+        kind: ItemKind,
+        def: &ast::Definition,
+    ) -> Option<Node> {
         let base = match &def.base {
             None => {
-                if kind == "controller" {
+                if kind == ItemKind::Controller {
                     self.diagnostics.push(
                         Diagnostic::error(def.name.span, format!("controller `{}` needs a base", def.name.name))
                             .with_label("no base")
@@ -46,7 +52,7 @@ impl Workspace {
                 }
                 Node::new(NodeKind::Map(Map::default()), def.span)
             }
-            Some(base) => self.base_node(module, &kind, base)?,
+            Some(base) => self.base_node(module, kind, base)?,
         };
         let merged = match &def.body {
             Some(body) => {
@@ -61,7 +67,7 @@ impl Workspace {
         };
         Some(Node::new(
             NodeKind::Item {
-                kind: kind.into(),
+                kind,
                 name: def.name.name.as_str().into(),
                 fields,
             },
@@ -70,9 +76,9 @@ impl Workspace {
     }
 
     /// The base an item derives from: a controller type (`raic`) or an item of the same kind.
-    pub(super) fn base_node(&mut self, module: ModuleId, kind: &str, base: &ast::Path) -> Option<Node> {
+    pub(super) fn base_node(&mut self, module: ModuleId, kind: ItemKind, base: &ast::Path) -> Option<Node> {
         let base_name = base.last().name.as_str();
-        if kind == "controller" && base.segments.len() == 1 && CONTROLLER_TYPES.contains(&base_name) {
+        if kind == ItemKind::Controller && base.segments.len() == 1 && CONTROLLER_TYPES.contains(&base_name) {
             let mut map = Map::default();
             map.insert(
                 "type",
@@ -87,7 +93,7 @@ impl Workspace {
                     kind: base_kind,
                     name,
                     ..
-                } if **base_kind == *kind => Some(node.clone()),
+                } if *base_kind == kind => Some(node.clone()),
                 NodeKind::Item {
                     kind: base_kind,
                     name,

@@ -1,6 +1,7 @@
 //! Values: blocks and expressions of a module evaluated into value trees, items looked up by
 //! kind, the stdlib's routine defaults, and text written outside any script (command-line flags).
 
+use super::ItemKind;
 use super::{Lookup, ModuleId, Workspace};
 use crate::check::tree::{Map, Node, NodeKind, merge};
 use crate::diag::Diagnostic;
@@ -63,10 +64,10 @@ impl Workspace {
     }
 
     /// A name (as written on the command line or in a file) resolved to an item of `kind`.
-    pub fn item_by_name(&mut self, module: ModuleId, path: &ast::Path, kind: &str) -> Option<Node> {
+    pub fn item_by_name(&mut self, module: ModuleId, path: &ast::Path, kind: ItemKind) -> Option<Node> {
         match self.lookup(module, path) {
             Lookup::Item(node) => match &node.kind {
-                NodeKind::Item { kind: k, .. } if &**k == kind => Some(node),
+                NodeKind::Item { kind: k, .. } if *k == kind => Some(node),
                 NodeKind::Item { kind: k, name, .. } => {
                     self.diagnostics.push(
                         Diagnostic::error(path.span, format!("`{name}` is a {k}, not a {kind}"))

@@ -10,6 +10,7 @@
 
 use super::eval::Evaluated;
 use super::stdlib;
+pub use super::tree::ItemKind;
 use super::tree::{Map, Node};
 use crate::diag::{Diagnostic, suggest};
 use crate::parse::{self, ast};
@@ -24,61 +25,6 @@ mod derive;
 mod evaluate;
 mod resolve;
 mod uses;
-
-/// The kinds of item the language knows; `defaults` is the stdlib's own.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ItemKind {
-    Controller,
-    Routine,
-    Terrain,
-    Tool,
-    Cell,
-    Test,
-    Model,
-    Calibration,
-    Defaults,
-}
-
-impl ItemKind {
-    pub const ALL: [ItemKind; 9] = [
-        ItemKind::Controller,
-        ItemKind::Routine,
-        ItemKind::Terrain,
-        ItemKind::Tool,
-        ItemKind::Cell,
-        ItemKind::Test,
-        ItemKind::Model,
-        ItemKind::Calibration,
-        ItemKind::Defaults,
-    ];
-
-    /// The keyword that starts the item (`routine`).
-    pub fn name(self) -> &'static str {
-        match self {
-            ItemKind::Controller => "controller",
-            ItemKind::Routine => "routine",
-            ItemKind::Terrain => "terrain",
-            ItemKind::Tool => "tool",
-            ItemKind::Cell => "cell",
-            ItemKind::Test => "test",
-            ItemKind::Model => "model",
-            ItemKind::Calibration => "calibration",
-            ItemKind::Defaults => "defaults",
-        }
-    }
-
-    pub fn of(keyword: &str) -> Option<ItemKind> {
-        ItemKind::ALL.into_iter().find(|k| k.name() == keyword)
-    }
-
-    /// The kinds a script may define (`defaults` is the stdlib's).
-    fn in_scripts() -> impl Iterator<Item = &'static str> {
-        ItemKind::ALL
-            .into_iter()
-            .filter(|k| *k != ItemKind::Defaults)
-            .map(ItemKind::name)
-    }
-}
 
 /// Built-in roots a controller derives from.
 pub const CONTROLLER_TYPES: &[&str] = &["raic", "impedance"];
@@ -109,11 +55,18 @@ pub struct Module {
     /// `controllers` for `std::controllers`; the file name otherwise.
     pub name: String,
     pub is_std: bool,
-    pub definitions: Vec<ast::Definition>,
+    pub definitions: Vec<Definition>,
     /// Index of each definition by name.
     by_name: HashMap<String, usize>,
     lets: HashMap<String, (Evaluated, Span)>,
     uses: HashMap<String, Binding>,
+}
+
+/// A definition with its kind resolved once, when its file was loaded.
+#[derive(Debug, Clone)]
+pub struct Definition {
+    pub kind: ItemKind,
+    pub syntax: ast::Definition,
 }
 
 #[derive(Debug, Clone)]
@@ -125,7 +78,7 @@ enum Binding {
 }
 
 impl Module {
-    pub fn definition(&self, name: &str) -> Option<&ast::Definition> {
+    pub fn definition(&self, name: &str) -> Option<&Definition> {
         self.by_name.get(name).map(|&i| &self.definitions[i])
     }
 
@@ -133,8 +86,8 @@ impl Module {
     pub fn names_of(&self, kind: ItemKind) -> impl Iterator<Item = &str> {
         self.definitions
             .iter()
-            .filter(move |d| ItemKind::of(&d.kind.name) == Some(kind))
-            .map(|d| d.name.name.as_str())
+            .filter(move |d| d.kind == kind)
+            .map(|d| d.syntax.name.name.as_str())
     }
 }
 
@@ -230,25 +183,15 @@ impl Workspace {
         let name = path
             .file_stem()
             .map_or("script".into(), |s| s.to_string_lossy().into_owned());
-        Ok(self.load_module(file, &name, false))
+        Ok(self.load_module(file, &name, stdlib::is_stdlib_source(path)))
     }
 
     fn add_definition(&mut self, module: ModuleId, def: ast::Definition) {
-        let kind = ItemKind::of(&def.kind.name);
-        if kind.is_none() || (kind == Some(ItemKind::Defaults) && !self.modules[module].is_std) {
-            let mut diag = Diagnostic::error(def.kind.span, format!("unknown item kind `{}`", def.kind.name))
-                .with_label("not an item kind");
-            if let Some(s) = suggest(&def.kind.name, ItemKind::in_scripts()) {
-                diag = diag.with_hint(format!("did you mean `{s}`?"));
-            } else {
-                let kinds: Vec<String> = ItemKind::in_scripts().map(|k| format!("`{k}`")).collect();
-                diag = diag.with_hint(format!("items are {}", kinds.join(", ")));
-            }
-            self.diagnostics.push(diag);
+        let Some(kind) = self.item_kind(module, &def.kind) else {
             return;
-        }
+        };
         let m = &self.modules[module];
-        let previous = m.definition(&def.name.name).map(|d| d.name.span);
+        let previous = m.definition(&def.name.name).map(|d| d.syntax.name.span);
         let clashes_let = m.lets.get(&def.name.name).map(|(_, span)| *span);
         if let Some(first) = previous.or(clashes_let) {
             self.diagnostics.push(
@@ -260,7 +203,33 @@ impl Workspace {
         }
         let m = &mut self.modules[module];
         m.by_name.insert(def.name.name.clone(), m.definitions.len());
-        m.definitions.push(def);
+        m.definitions.push(Definition { kind, syntax: def });
+    }
+
+    /// The kind a definition's keyword names, or `None` with the unknown keyword reported
+    /// (`defaults` is known only in the stdlib's own files).
+    fn item_kind(&mut self, module: ModuleId, keyword: &ast::Ident) -> Option<ItemKind> {
+        let kind = ItemKind::of(&keyword.name);
+        if kind == Some(ItemKind::Defaults) && !self.modules[module].is_std {
+            self.diagnostics.push(
+                Diagnostic::error(keyword.span, "`defaults` items belong to the stdlib")
+                    .with_label("a script's defaults would change nothing")
+                    .with_hint("share fields by derivation instead: `routine mine = base { … }`"),
+            );
+            return None;
+        }
+        if kind.is_none() {
+            let mut diag = Diagnostic::error(keyword.span, format!("unknown item kind `{}`", keyword.name))
+                .with_label("not an item kind");
+            if let Some(s) = suggest(&keyword.name, ItemKind::in_scripts()) {
+                diag = diag.with_hint(format!("did you mean `{s}`?"));
+            } else {
+                let kinds: Vec<String> = ItemKind::in_scripts().map(|k| format!("`{k}`")).collect();
+                diag = diag.with_hint(format!("items are {}", kinds.join(", ")));
+            }
+            self.diagnostics.push(diag);
+        }
+        kind
     }
 
     fn add_let(&mut self, module: ModuleId, item: &ast::Let) {

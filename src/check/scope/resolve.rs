@@ -84,7 +84,7 @@ impl Workspace {
                 let names: Vec<String> = self.modules[target_module]
                     .definitions
                     .iter()
-                    .map(|d| d.name.name.clone())
+                    .map(|d| d.syntax.name.name.clone())
                     .collect();
                 let module_name = self.modules[target_module].name.clone();
                 let mut diag =
@@ -172,7 +172,7 @@ impl Workspace {
         let mut candidates: Vec<String> = Vec::new();
         for &m in std::iter::once(&module).chain(self.std_modules.iter()) {
             let md = &self.modules[m];
-            candidates.extend(md.definitions.iter().map(|d| d.name.name.clone()));
+            candidates.extend(md.definitions.iter().map(|d| d.syntax.name.name.clone()));
             if m == module {
                 candidates.extend(md.lets.keys().cloned());
                 candidates.extend(md.uses.keys().cloned());
