@@ -227,7 +227,7 @@ pub(crate) mod tests {
         }
         Node::new(
             NodeKind::Item {
-                kind: kind.into(),
+                kind,
                 name: name.into(),
                 fields,
             },
