@@ -1,8 +1,9 @@
 //! Diagnostics are data. Every stage returns the problems it finds as [`Diagnostic`] values with
 //! a [`Span`]; only the CLI renders them (ariadne for people, JSON for editors and CI). Helpers
-//! that know no span return a bare message and their caller attaches one.
+//! that know no span return a bare message and their caller attaches one. The one text form
+//! below the CLI is [`Diagnostic::one_line`], for code that reports to code (logs, library errors).
 
-use crate::source::Span;
+use crate::source::{SourceMap, Span};
 use serde::Serialize;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -71,6 +72,20 @@ impl Diagnostic {
 
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
+    }
+}
+
+impl Diagnostic {
+    /// `file:line:col: error: message`, one line with no excerpt: for logs, fallbacks and errors
+    /// the library hands to code.
+    pub fn one_line(&self, sources: &SourceMap) -> String {
+        let file = sources.get(self.span.file);
+        let (line, col) = file.line_col(self.span.start as usize);
+        let severity = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        format!("{}:{line}:{col}: {severity}: {}", file.name, self.message)
     }
 }
 

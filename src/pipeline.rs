@@ -144,8 +144,8 @@ pub fn compile_and_preflight(routine: &Routine, start: &Joints) -> Result<Planne
 pub enum LoadError {
     #[error("cannot read `{path}`: {source}")]
     Read { path: PathBuf, source: std::io::Error },
-    /// The file does not check, or preflight refuses the routine: one `file:line:col: message`
-    /// line per error.
+    /// The file does not check, or preflight refuses the routine: one `file:line:col: error:
+    /// message` line per error ([`Diagnostic::one_line`]).
     #[error("{0}")]
     Refused(String),
     #[error("{0}")]
@@ -162,16 +162,12 @@ pub fn load_routine(path: &Path, routine: Option<&str>) -> Result<(Routine, Plan
         path: path.to_path_buf(),
         source,
     })?;
-    // One line per diagnostic, `file:line:col: message`: this is for code, not for a terminal.
+    // One line per error: this is for code, not for a terminal.
     let refused = |ws: &Workspace, diagnostics: &[Diagnostic]| {
         let lines: Vec<String> = diagnostics
             .iter()
             .filter(|d| d.is_error())
-            .map(|d| {
-                let source = ws.sources.get(d.span.file);
-                let (line, column) = source.line_col(d.span.start as usize);
-                format!("{}:{line}:{column}: {}", source.name, d.message)
-            })
+            .map(|d| d.one_line(&ws.sources))
             .collect();
         LoadError::Refused(lines.join("\n"))
     };

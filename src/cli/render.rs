@@ -47,19 +47,8 @@ fn render_one(sources: &SourceMap, diag: &Diagnostic, color: bool, out: &mut Vec
     let cache = ariadne::sources(sources.files().map(|(_, f)| (f.name.clone(), f.text.clone())));
     if report.finish().write(cache, &mut *out).is_err() {
         // Rendering into memory cannot fail for a known file; fall back to a plain line.
-        out.extend_from_slice(plain_line(sources, diag).as_bytes());
+        out.extend_from_slice(format!("{}\n", diag.one_line(sources)).as_bytes());
     }
-}
-
-/// `file:line:col: error: message` — one line, for logs and fallbacks.
-pub fn plain_line(sources: &SourceMap, diag: &Diagnostic) -> String {
-    let file = sources.get(diag.span.file);
-    let (line, col) = file.line_col(diag.span.start as usize);
-    let severity = match diag.severity {
-        Severity::Error => "error",
-        Severity::Warning => "warning",
-    };
-    format!("{}:{line}:{col}: {severity}: {}\n", file.name, diag.message)
 }
 
 /// One diagnostic in the machine-readable form of `check --format json`.

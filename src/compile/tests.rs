@@ -521,6 +521,64 @@ fn modifiers_see_the_phase_times() {
     assert!(calls.iter().all(|(t, _)| *t <= phases.t2));
     // Asked once per sample of [t0, t2] (t2 itself once).
     assert_eq!(calls.len(), (phases.t2 / DT).round() as usize + 1);
+
+    // Without a drag, t2 = t1 ends the penetration: the sample there is asked as `Penetrate`.
+    let mut no_drag = paper_routine();
+    no_drag.drag = Some(Drag {
+        length: 0.0,
+        speed: 0.04,
+    });
+    let spy = Spy(RefCell::new(Vec::new()));
+    let trajectory = compile_with(&no_drag, &[&spy]).unwrap();
+    assert_eq!(trajectory.phases.t1, trajectory.phases.t2);
+    let calls = spy.0.into_inner();
+    assert_eq!(calls.len(), (trajectory.phases.t2 / DT).round() as usize + 1);
+    assert!(
+        calls.iter().all(|(_, c)| c.phase == Phase::Penetrate),
+        "{calls:?}"
+    );
+}
+
+/// A routine may last [`MAX_DURATION`] in all, t_end = 600 s (300,000 periods, 300,001 samples),
+/// and not one period more: the refusal names the whole routine and the duration it would have.
+#[test]
+fn a_routine_may_last_exactly_the_longest_duration_and_not_a_period_more() {
+    let routine_with_drag = |length: f64| {
+        let mut routine = paper_routine();
+        routine.drag = Some(Drag { length, speed: 0.001 });
+        routine
+    };
+    let end_periods = |length: f64| match compile(&routine_with_drag(length)) {
+        Ok(trajectory) => {
+            assert_eq!(
+                trajectory.samples.len() as f64,
+                (trajectory.phases.t_end / DT).round() + 1.0
+            );
+            Ok((trajectory.phases.t_end / DT).round() as usize)
+        }
+        Err(CompileError::TooLong { motion, duration }) => {
+            assert_eq!(motion, "routine");
+            Err((duration / DT).round() as usize)
+        }
+        Err(other) => panic!("{other}"),
+    };
+    // The rest of the routine lasts t_end − L/v: a drag that brings t_end to 600 s, then lengths
+    // around it half a period of drag apart.
+    let short = 0.5;
+    let rest = end_periods(short).expect("a short routine compiles") as f64 * DT - short / 0.001;
+    let aimed = (MAX_DURATION - rest) * 0.001;
+    let mut accepted = Vec::new();
+    let mut refused = Vec::new();
+    for step in -10..=10 {
+        match end_periods(aimed + step as f64 * 0.5 * DT * 0.001) {
+            Ok(periods) => accepted.push(periods),
+            Err(periods) => refused.push(periods),
+        }
+    }
+    let longest = (MAX_DURATION / DT).round() as usize;
+    assert_eq!(accepted.iter().max(), Some(&longest), "accepted {accepted:?}");
+    assert!(accepted.contains(&(longest - 1)), "accepted {accepted:?}");
+    assert_eq!(refused.iter().min(), Some(&(longest + 1)), "refused {refused:?}");
 }
 
 fn any_routine() -> impl Strategy<Value = Routine> {
