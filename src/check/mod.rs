@@ -10,6 +10,7 @@ pub mod equipment;
 pub mod eval;
 pub mod fields;
 pub mod flags;
+pub mod memo;
 pub mod reference;
 pub mod routine;
 pub mod scope;
@@ -49,7 +50,14 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
         .collect();
     let merged: Map = routine::apply_defaults(fields, ws.routine_defaults());
     let mut diags = Vec::new();
-    let result = routine::read_routine(name, tree.span, &merged, &primitives, &mut diags);
+    let result = routine::read_routine(
+        name,
+        tree.span,
+        &merged,
+        &primitives,
+        &mut ws.shared_reads,
+        &mut diags,
+    );
     ws.diagnostics.append(&mut diags);
     result
 }

@@ -6,10 +6,11 @@
 use super::controller::read_controller;
 use super::equipment::{read_cell, read_tool};
 use super::fields::{Bound, Fields, is_off};
+use super::memo::Memo;
 use super::tree::{Map, Node, NodeKind, merge};
 use crate::diag::{Diagnostic, suggest};
 use crate::primitive::{Script, UserPrimitive};
-use crate::routine::{Cell, Dive, Drag, Oscillation, Penetrate, Routine, Scoop, Start};
+use crate::routine::{Cell, Controller, Dive, Drag, Oscillation, Penetrate, Routine, Scoop, Start, Tool};
 use crate::source::Span;
 use crate::units::Dim;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -54,6 +55,15 @@ pub fn apply_defaults(routine: &Map, defaults: &Map) -> Map {
     out
 }
 
+/// The cells, tools and controllers routines have named so far, read once each
+/// ([`Memo`]): a library's routines share a few.
+#[derive(Debug, Default)]
+pub struct SharedReads {
+    cells: Memo<Cell>,
+    tools: Memo<Tool>,
+    controllers: Memo<Controller>,
+}
+
 /// Reads a routine; every problem goes to `diags` and the result is `None` if any was an error.
 /// `primitives` are the user primitives in scope that the routine names as parts, by part name
 /// (`None`: the script failed to load and was reported; the routine is not produced).
@@ -62,15 +72,22 @@ pub fn read_routine(
     span: Span,
     map: &Map,
     primitives: &[(String, Option<Arc<Script>>)],
+    shared: &mut SharedReads,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Routine> {
     let before = diags.len();
     check_part_names(name, map, primitives, diags);
     check_required_parts(name, span, map, diags);
 
-    let cell = map.get("cell").and_then(|n| read_cell(n, diags));
-    let tool = map.get("tool").and_then(|n| read_tool(n, diags));
-    let controller = map.get("controller").and_then(|n| read_controller(n, diags));
+    let cell = map
+        .get("cell")
+        .and_then(|n| shared.cells.read(n, diags, read_cell));
+    let tool = map
+        .get("tool")
+        .and_then(|n| shared.tools.read(n, diags, read_tool));
+    let controller = map
+        .get("controller")
+        .and_then(|n| shared.controllers.read(n, diags, read_controller));
     let limits = cell.as_ref();
 
     let start = part(map, "start", diags).and_then(|f| read_start(f, diags));

@@ -9,6 +9,7 @@
 //! command line).
 
 use super::eval::Evaluated;
+use super::routine::SharedReads;
 use super::stdlib;
 pub use super::tree::ItemKind;
 use super::tree::{Map, Node};
@@ -62,11 +63,12 @@ pub struct Module {
     uses: HashMap<String, Binding>,
 }
 
-/// A definition with its kind resolved once, when its file was loaded.
+/// A definition with its kind resolved once, when its file was loaded. The syntax is shared:
+/// resolving an item holds it while the workspace changes, without copying the tree.
 #[derive(Debug, Clone)]
 pub struct Definition {
     pub kind: ItemKind,
-    pub syntax: ast::Definition,
+    pub syntax: Rc<ast::Definition>,
 }
 
 #[derive(Debug, Clone)]
@@ -111,6 +113,8 @@ pub struct Workspace {
     routine_defaults: Option<Map>,
     /// Every primitive script loaded, once per file (`None`: it failed to load, reported).
     primitives: Vec<(FileId, Option<Arc<Script>>)>,
+    /// The items routines name, read once each.
+    pub(crate) shared_reads: SharedReads,
 }
 
 impl Default for Workspace {
@@ -131,6 +135,7 @@ impl Workspace {
             std_modules: Vec::new(),
             routine_defaults: None,
             primitives: Vec::new(),
+            shared_reads: SharedReads::default(),
         };
         for (name, text) in stdlib::FILES {
             let file = ws.sources.add(format!("std/{name}.dig"), None, *text);
@@ -203,7 +208,10 @@ impl Workspace {
         }
         let m = &mut self.modules[module];
         m.by_name.insert(def.name.name.clone(), m.definitions.len());
-        m.definitions.push(Definition { kind, syntax: def });
+        m.definitions.push(Definition {
+            kind,
+            syntax: Rc::new(def),
+        });
     }
 
     /// The kind a definition's keyword names, or `None` with the unknown keyword reported
