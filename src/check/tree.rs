@@ -160,12 +160,23 @@ impl Node {
 /// replaces the base value whole (`swivel: off`, a new quantity, another item).
 pub fn merge(base: &Node, over: &Node) -> Node {
     // Only a block over a block keeps anything of the base: skip copying it otherwise.
-    if base.fields().is_none() || !matches!(over.kind, NodeKind::Map(_)) {
+    if !keeps_base(base, over) {
         return over.clone();
     }
-    let mut result = base.clone();
-    merge_into(&mut result, over);
-    result
+    merge_onto(base.clone(), over)
+}
+
+/// [`merge`] into a base the caller owns (a derivation's own copy of its base): no second copy.
+pub fn merge_onto(mut base: Node, over: &Node) -> Node {
+    if !keeps_base(&base, over) {
+        return over.clone();
+    }
+    merge_into(&mut base, over);
+    base
+}
+
+fn keeps_base(base: &Node, over: &Node) -> bool {
+    base.fields().is_some() && matches!(over.kind, NodeKind::Map(_))
 }
 
 fn merge_into(base: &mut Node, over: &Node) {

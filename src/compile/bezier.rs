@@ -123,6 +123,20 @@ mod tests {
         assert_eq!(curve.point(1.0), p2);
     }
 
+    /// The control polygon |P1 − P0| + |P2 − P1| bounds the arc from above, the chord |P2 − P0|
+    /// from below (a 3-4-5 leg and a 12 leg: 17 and 13).
+    #[test]
+    fn the_arc_lies_between_the_chord_and_the_control_polygon() {
+        let curve = Bezier::new(
+            Vector3::zeros(),
+            Vector3::new(3.0, 4.0, 0.0),
+            Vector3::new(3.0, 4.0, 12.0),
+        );
+        assert_eq!(curve.control_polygon_length(), 17.0);
+        let arc = curve.arc_length(0.0, 1.0);
+        assert!(arc > 13.0 && arc < 17.0, "arc {arc}");
+    }
+
     /// Pitch along a tangent: down-forward is positive, level is zero.
     #[test]
     fn tangent_pitch_sign() {

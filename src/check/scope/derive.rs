@@ -4,7 +4,7 @@
 
 use super::ItemKind;
 use super::{CONTROLLER_TYPES, Lookup, ModuleId, Workspace};
-use crate::check::tree::{Map, Node, NodeKind, merge};
+use crate::check::tree::{Map, Node, NodeKind, merge_onto};
 use crate::diag::Diagnostic;
 use crate::parse::ast;
 use std::rc::Rc;
@@ -57,7 +57,7 @@ impl Workspace {
         let merged = match &def.body {
             Some(body) => {
                 let body = self.eval_block(module, body);
-                merge(&base, &body)
+                merge_onto(base, &body)
             }
             None => base,
         };
@@ -89,11 +89,7 @@ impl Workspace {
         }
         match self.lookup(module, base) {
             Lookup::Item(node) => match &node.kind {
-                NodeKind::Item {
-                    kind: base_kind,
-                    name,
-                    ..
-                } if *base_kind == kind => Some(node.clone()),
+                NodeKind::Item { kind: base_kind, .. } if *base_kind == kind => Some(node),
                 NodeKind::Item {
                     kind: base_kind,
                     name,
