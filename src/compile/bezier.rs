@@ -137,6 +137,23 @@ mod tests {
         assert!(arc > 13.0 && arc < 17.0, "arc {arc}");
     }
 
+    /// The quadrature over a sub-interval matches the polyline through 20,000 points of it (to
+    /// 1e-9 of its length) on the dive-shaped curve.
+    #[test]
+    fn the_arc_length_of_a_piece_matches_a_fine_polyline() {
+        let curve = dive_like();
+        let (a, b) = (0.2, 0.7);
+        let n = 20_000;
+        let polyline: f64 = (0..n)
+            .map(|i| {
+                let u = |j: usize| a + (b - a) * j as f64 / n as f64;
+                (curve.point(u(i + 1)) - curve.point(u(i))).norm()
+            })
+            .sum();
+        let arc = curve.arc_length(a, b);
+        assert!((arc - polyline).abs() < 1e-9 * polyline, "{arc} vs {polyline}");
+    }
+
     /// Pitch along a tangent: down-forward is positive, level is zero.
     #[test]
     fn tangent_pitch_sign() {

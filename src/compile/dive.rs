@@ -120,15 +120,6 @@ impl DivePath {
         }
     }
 
-    /// Curvature at arc length `distance` (0 on the straight drag).
-    pub fn curvature_at(&self, distance: f64) -> f64 {
-        if distance < self.curve_length {
-            self.curve.curvature(self.parameter_at(distance))
-        } else {
-            0.0
-        }
-    }
-
     fn curve_pitch(&self, u: f64) -> f64 {
         tangent_pitch(&self.curve.derivative(u))
     }
