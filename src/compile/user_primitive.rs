@@ -154,6 +154,71 @@ fn read_offset(returned: Dynamic) -> Result<Offset, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::primitive::Script;
+    use crate::source::{FileId, Span};
+    use std::sync::Arc;
+
+    /// yaw = t, x = p.gain, z = 1 while dragging: what the table holds shows which time, phase
+    /// and parameters each sample was asked with.
+    fn probe() -> UserPrimitive {
+        let text = "fn params() { #{ gain: \"m\" } }\n\
+                    fn offset(t, phase, p) {\n\
+                    let z = if phase.name == \"drag\" { 1.0 } else { 0.0 };\n\
+                    #{ yaw: t, x: p.gain, z: z, roll: phase.t2 }\n}\n";
+        let script = Script::load(FileId::default(), "probe.rhai", text).expect("the probe loads");
+        UserPrimitive {
+            name: "probe".into(),
+            script: Arc::new(script),
+            values: vec![("gain".into(), 0.25)],
+            span: Span::new(FileId::default(), 0..0),
+        }
+    }
+
+    fn context(k1: usize, k2: usize) -> ModifierContext {
+        ModifierContext {
+            phase: Phase::Penetrate,
+            t0: 0.0,
+            t1: k1 as f64 * DT,
+            t2: k2 as f64 * DT,
+        }
+    }
+
+    /// Sample k is asked at t = k·DT, as `penetrate` before k1 and `drag` from k1 to k2, with
+    /// the routine's parameter values and the phase times; the table answers the compiler at the
+    /// same times, and nothing outside [t0, t2].
+    #[test]
+    fn a_primitive_is_asked_once_per_sample_with_its_time_phase_and_parameters() {
+        let (k1, k2) = (3, 6);
+        let table = probe().tabulate(&context(k1, k2), k1, k2).expect("tabulates");
+        assert_eq!(table.name(), "probe");
+        for k in 0..=k2 {
+            let offset = table.offset(k as f64 * DT, &context(k1, k2));
+            assert_eq!(offset.yaw, k as f64 * DT, "sample {k}");
+            assert_eq!(offset.roll, k2 as f64 * DT);
+            let expected_z = if k < k1 { 0.0 } else { 1.0 };
+            assert_eq!(
+                offset.translation,
+                nalgebra::Vector3::new(0.25, 0.0, expected_z),
+                "sample {k}"
+            );
+        }
+        assert_eq!(table.offset((k2 + 1) as f64 * DT, &context(k1, k2)), Offset::ZERO);
+        assert_eq!(table.offset(-DT, &context(k1, k2)), Offset::ZERO);
+        assert_eq!(table.offset(f64::NAN, &context(k1, k2)), Offset::ZERO);
+    }
+
+    /// Without a drag (k1 = k2) every sample, t2's included, is asked as `penetrate`.
+    #[test]
+    fn without_a_drag_every_sample_is_penetrate() {
+        let table = probe().tabulate(&context(4, 4), 4, 4).expect("tabulates");
+        for k in 0..=4 {
+            assert_eq!(
+                table.offset(k as f64 * DT, &context(4, 4)).translation.z,
+                0.0,
+                "sample {k}"
+            );
+        }
+    }
 
     #[test]
     fn offset_maps_are_lenient_about_integers_and_strict_about_keys() {
