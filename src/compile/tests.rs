@@ -464,6 +464,14 @@ fn extra_modifiers_add_on_top_and_unwind() {
     let last = &trajectory.samples[trajectory.len() - 1];
     assert!(last.pose.rotation.angle_to(&rotation_ypr(PI, -PI / 6.0, 0.0)) < 1e-12);
     assert!((position(last).z - (routine.start.entry.z + 0.10)).abs() < 1e-12);
+    // The rotation starts where the drag ended, the translation still applied: no 2 cm jump.
+    let k2 = (trajectory.phases.t2 / DT).round() as usize;
+    let step = position(&trajectory.samples[k2 + 1]) - position(&trajectory.samples[k2]);
+    assert!(
+        step.norm() < 1e-3,
+        "the edge jumps {} m into the scoop",
+        step.norm()
+    );
     // The scoop rotation is timed by the largest change, pitch 30° + 0.05 + 30°.
     let rotation_time = trajectory.phases.t3 - trajectory.phases.t2;
     let plain = compile(&routine).unwrap();

@@ -120,6 +120,32 @@ mod tests {
         assert!(validate(&routine).is_err());
     }
 
+    /// Zero is not positive, the attack's range excludes its ends (a 90° attack never leaves
+    /// the surface), and a non-finite number is refused wherever any finite one would do.
+    #[test]
+    fn zero_an_excluded_end_and_a_non_finite_number_are_refused() {
+        let mut zero_speed = paper_routine();
+        zero_speed.scoop.speed = 0.0;
+        assert_eq!(
+            validate(&zero_speed).unwrap_err().to_string(),
+            "`scoop.speed` is 0 m/s, but it must be positive"
+        );
+        let mut right_angle = paper_routine();
+        right_angle.penetrate.attack = FRAC_PI_2;
+        assert!(validate(&right_angle).is_err());
+        let mut just_inside = paper_routine();
+        just_inside.penetrate.attack = FRAC_PI_2 + 1e-9;
+        assert_eq!(validate(&just_inside), Ok(()));
+        let mut lost = paper_routine();
+        lost.start.heading = f64::INFINITY;
+        assert!(
+            validate(&lost)
+                .unwrap_err()
+                .to_string()
+                .starts_with("`start.heading` is inf rad"),
+        );
+    }
+
     /// The checker takes `close` in [−90°, 90°], ends included; so does the compiler, and the
     /// closed scoop then points straight up or down.
     #[test]
