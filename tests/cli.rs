@@ -236,3 +236,60 @@ fn the_same_mistake_exits_with_the_same_code_in_every_subcommand() {
         assert_eq!(run.code(), 1, "{args:?}: {}", run.stderr());
     }
 }
+
+/// A reader that stops reading (`shovel sim … --json | head -1`) ends every subcommand that
+/// writes results quietly, with 141 (128 + SIGPIPE, as `cat` gives), never a panic; a recording
+/// being written is finished all the same.
+#[test]
+fn a_reader_that_closes_early_ends_each_subcommand_quietly_with_141() {
+    let recording = support::temp("cli", "closed-pipe.mcap");
+    let sweep_out = support::temp("cli", "closed-pipe-sweep");
+    let recording_arg = recording.display().to_string();
+    let sweep_arg = sweep_out.display().to_string();
+    let commands: [Vec<&str>; 5] = [
+        vec!["check", "--format", "json", "tests/fixtures/check/ranges.dig"],
+        vec!["plan", "scripts/tutorial/01_first_scoop.dig"],
+        vec![
+            "sim",
+            "scripts/tutorial/01_first_scoop.dig",
+            "--trials",
+            "3",
+            "--json",
+            "--record",
+            &recording_arg,
+        ],
+        vec!["test", "tests/fixtures/test/outcomes.dig"],
+        vec![
+            "sweep",
+            "tests/fixtures/sweep/short.dig",
+            "--routine",
+            "short",
+            "--set",
+            "dive.curve=0.5",
+            "--trials",
+            "1",
+            "--out",
+            &sweep_arg,
+        ],
+    ];
+    for args in &commands {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+            .args(args)
+            .current_dir(support::repo())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("run shovel");
+        // Close the reading end before the first line is written.
+        drop(child.stdout.take());
+        let output = child.wait_with_output().expect("wait for shovel");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(141), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+    let bytes = std::fs::read(&recording).expect("the recording exists");
+    assert!(
+        bytes.ends_with(b"\x89MCAP0\r\n"),
+        "the recording is finished with its footer magic"
+    );
+}

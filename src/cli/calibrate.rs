@@ -9,6 +9,7 @@
 use super::args::CalibrateArgs;
 use super::failure::{Code, Failure, Outcome};
 use super::progress::progress_bar;
+use super::stdio;
 use super::{Output, interrupt};
 use crate::calibrate::error::CalibrateError;
 use crate::calibrate::{self, Options, Progress};
@@ -93,24 +94,24 @@ pub(super) fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
         err => Failure::user(err.to_string()),
     })?;
     if outcome.replaced_journal {
-        eprintln!(
+        stdio::eprintln(format!(
             "note: `{}` held a journal; this run started a new one (`--resume` continues a journal)",
             out.display()
-        );
+        ));
     }
     if outcome.replayed > 0 {
-        eprintln!(
+        stdio::eprintln(format!(
             "resumed: {} of {} candidates came from the journal",
             outcome.replayed, outcome.candidates
-        );
+        ));
     }
-    print!("{}", outcome.table);
+    stdio::print(&outcome.table)?;
     let written: Vec<String> = outcome
         .written
         .iter()
         .map(|p| format!("`{}`", p.display()))
         .collect();
-    eprintln!("wrote {}", written.join(", "));
+    stdio::eprintln(format!("wrote {}", written.join(", ")));
     if !outcome.complete || interrupt.load(Ordering::Relaxed) {
         return Err(Failure::interrupted(format!(
             "{} candidates are in `{}`; `shovel calibrate {} --resume{}` continues",

@@ -4,6 +4,7 @@ use super::Output;
 use super::args::{CheckArgs, CheckFormat};
 use super::failure::{Code, Failure, Outcome};
 use super::render::{render_text, to_json};
+use super::stdio;
 use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
@@ -49,11 +50,11 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         .count();
     match args.format {
         CheckFormat::Text => {
-            eprint!("{}", render_text(&ws.sources, &diagnostics, output.color));
+            stdio::eprint(render_text(&ws.sources, &diagnostics, output.color));
             for err in &io_errors {
-                eprintln!("error: {err}");
+                stdio::eprintln(format!("error: {err}"));
             }
-            eprintln!(
+            stdio::eprintln(format!(
                 "checked {} file{}, {routine_count} routine{}, {test_count} test{}: {errors} error{}, {warnings} warning{}",
                 files.len(),
                 plural(files.len()),
@@ -61,7 +62,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
                 plural(test_count),
                 plural(errors),
                 plural(warnings)
-            );
+            ));
         }
         CheckFormat::Json => {
             let report = json!({
@@ -73,7 +74,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
                 "diagnostics": diagnostics.iter().map(|d| to_json(&ws.sources, d)).collect::<Vec<_>>(),
                 "io_errors": io_errors,
             });
-            println!("{report}");
+            stdio::println(report)?;
         }
     }
     if errors > 0 {

@@ -5,6 +5,7 @@
 use super::args::EmulateArgs;
 use super::failure::{Failure, Outcome};
 use super::load::flag_failure;
+use super::stdio;
 use crate::check::flags;
 use crate::check::scope::Workspace;
 use crate::emulate::{Emulator, EmulatorOptions};
@@ -20,12 +21,12 @@ pub(super) fn run(args: &EmulateArgs) -> Outcome {
     options.terrain = Some(terrain);
     options.seed = seed;
     let handle = Emulator::start(options).map_err(|error| Failure::robot(error.to_string()))?;
-    eprintln!(
+    stdio::eprintln(format!(
         "virtual UR5e on {bind}: RTDE {}, dashboard {}, script ports {:?}; terrain `{name}`, seed {seed}; Ctrl-C to stop",
         handle.rtde_address().port(),
         handle.dashboard_address().port(),
         handle.script_addresses().map(|a| a.port())
-    );
+    ));
     handle.wait();
     Ok(())
 }

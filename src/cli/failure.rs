@@ -8,9 +8,11 @@
 //! | 2 | the command line is wrong: clap's own errors, a malformed flag, or a flag naming or writing something that does not resolve or check (`--routine`, `--terrain`, `--controller`, `--set`, `--baseline`, `--calibration`) |
 //! | 3 | the robot or its link ended the run (P-stop, E-stop, lost link, refused command), or the virtual UR5e could not start |
 //! | 130 | interrupted (Ctrl-C, SIGTERM), after stopping the arm and finalising the recording |
+//! | 141 | standard output closed before everything was written (`… \| head`): ended quietly |
 
 use super::Output;
 use super::render::render_text;
+use super::stdio::{eprint, eprintln};
 use crate::diag::Diagnostic;
 use crate::source::SourceMap;
 
@@ -21,6 +23,8 @@ pub enum Code {
     Usage = 2,
     Robot = 3,
     Interrupted = 130,
+    /// 128 + SIGPIPE: what a shell shows for `cat` writing into a closed pipe.
+    OutputClosed = 141,
 }
 
 /// Why a subcommand did not succeed, with what to print about it.
@@ -91,6 +95,11 @@ impl Failure {
         }
     }
 
+    /// Standard output was closed by its reader: nothing more to say, to anyone.
+    pub fn output_closed() -> Failure {
+        Failure::printed(Code::OutputClosed)
+    }
+
     pub fn with_note(mut self, note: impl Into<String>) -> Failure {
         self.note = Some(note.into());
         self
@@ -99,15 +108,17 @@ impl Failure {
     /// Prints the failure to standard error.
     pub fn print(&self, output: Output) {
         match &self.report {
-            Report::Message(text) if self.code == Code::Interrupted => eprintln!("interrupted: {text}"),
-            Report::Message(text) => eprintln!("error: {text}"),
+            Report::Message(text) if self.code == Code::Interrupted => {
+                eprintln(format!("interrupted: {text}"))
+            }
+            Report::Message(text) => eprintln(format!("error: {text}")),
             Report::Diagnostics { sources, diagnostics } => {
-                eprint!("{}", render_text(sources, diagnostics, output.color));
+                eprint(render_text(sources, diagnostics, output.color));
             }
             Report::Printed => {}
         }
         if let Some(note) = &self.note {
-            eprintln!("{note}");
+            eprintln(note);
         }
     }
 

@@ -3,6 +3,7 @@
 //! 130); a second one, should anything hang, exits at once.
 
 use super::failure::Code;
+use super::stdio;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -17,9 +18,9 @@ pub(super) fn catch() -> Arc<AtomicBool> {
         )
         .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
         if let Err(err) = registered {
-            eprintln!(
+            stdio::eprintln(format!(
                 "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
-            );
+            ));
         }
     }
     interrupt

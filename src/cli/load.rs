@@ -6,6 +6,7 @@
 use super::Output;
 use super::failure::{Code, Failure};
 use super::render::render_text;
+use super::stdio;
 use crate::check::flags;
 use crate::check::scope::ModuleId;
 use crate::check::scope::Workspace;
@@ -68,7 +69,7 @@ impl Loaded {
                 severity: Severity::Warning,
                 ..diag
             };
-            eprint!("{}", render_text(&self.ws.sources, &[warning], output.color));
+            stdio::eprint(render_text(&self.ws.sources, &[warning], output.color));
         }
         Ok(trajectory)
     }

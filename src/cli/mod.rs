@@ -14,6 +14,7 @@ mod progress;
 pub mod render;
 mod run;
 mod sim;
+mod stdio;
 mod sweep;
 mod table;
 mod test;

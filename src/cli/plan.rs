@@ -2,8 +2,8 @@
 //! one routine. Compiles without refusing on preflight, but prints its findings as warnings.
 
 use super::args::{PlanArgs, PlanFormat};
-use super::failure::{Failure, Outcome};
-use super::{Output, load};
+use super::failure::Outcome;
+use super::{Output, load, stdio};
 use crate::trajectory::Trajectory;
 use std::io::Write;
 
@@ -21,7 +21,7 @@ pub(super) fn run(args: &PlanArgs, output: Output) -> Outcome {
             .write_all(text.as_bytes())
             .map_err(|e| ("standard output".to_string(), e)),
     };
-    written.map_err(|(target, err)| Failure::user(format!("cannot write the plan to {target}: {err}")))
+    written.map_err(|(target, err)| stdio::written_to(&format!("the plan to {target}"), err))
 }
 
 /// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of `shovel plan`: every number at full round-trip

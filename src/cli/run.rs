@@ -7,6 +7,7 @@
 
 use super::args::RunArgs;
 use super::failure::{Code, Failure, Outcome};
+use super::stdio;
 use super::{interrupt, load, table};
 use crate::record::RunInfo;
 use crate::robot::config::RobotConfig;
@@ -75,28 +76,33 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
 
 /// Prints the metrics and says how the routine ended.
 fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
-    if request.json {
+    let printed = if request.json {
         match serde_json::to_string(&trial.metrics) {
-            Ok(line) => println!("{line}"),
-            Err(err) => eprintln!("error: cannot encode the metrics: {err}"),
+            Ok(line) => stdio::println(line),
+            Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),
         }
     } else {
-        print!(
-            "{}",
-            table::metrics(
-                std::slice::from_ref(&trial.metrics),
-                &format!("on {}", request.robot)
-            )
+        let table = table::metrics(
+            std::slice::from_ref(&trial.metrics),
+            &format!("on {}", request.robot),
         );
-        println!("  {:<20} {}", "robot", trial.robot);
-        println!("  {:<20} {}", "latency", trial.latency);
-    }
+        stdio::print(format!(
+            "{table}  {:<20} {}\n  {:<20} {}\n",
+            "robot", trial.robot, "latency", trial.latency
+        ))
+    };
+    // How the routine ended says more than a closed output; the arm is stopped either way.
+    ending(trial).and(printed)
+}
+
+/// The run's ending as an outcome.
+fn ending(trial: &RobotTrial) -> Outcome {
     let time = |tick: &u64| *tick as f64 * crate::trajectory::DT;
     match &trial.outcome.ending {
         Ending::Completed => Ok(()),
         Ending::SettleTimeout => {
-            eprintln!(
-                "warning: the tool did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended"
+            stdio::eprintln(
+                "warning: the tool did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended",
             );
             Ok(())
         }

@@ -7,6 +7,7 @@
 
 use super::args::SimArgs;
 use super::failure::{Code, Failure, Outcome};
+use super::stdio;
 use super::{interrupt, load, table};
 use crate::pipeline;
 use crate::record::{PstopLimits, Recorder, RunInfo};
@@ -61,9 +62,15 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
             }
         };
         if request.json {
-            match serde_json::to_string(&trial.metrics) {
-                Ok(line) => println!("{line}"),
-                Err(err) => eprintln!("error: cannot encode the metrics: {err}"),
+            let printed = match serde_json::to_string(&trial.metrics) {
+                Ok(line) => stdio::println(line),
+                Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),
+            };
+            // The reader has gone (or the line cannot be made): the trials left would print
+            // into nothing; the recording is finished below as on any early end.
+            if let Err(stop) = printed {
+                failure = Some(stop);
+                break;
             }
         }
         match &trial.outcome.ending {
@@ -105,18 +112,17 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
     }
     if !unsettled.is_empty() {
         let worst = unsettled.iter().copied().fold(0.0, f64::max);
-        eprintln!(
+        stdio::eprintln(format!(
             "warning: {} of {} trials did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended (up to {:.1} mm off: a held load's weight deflects the compliant tool by about m·g/K)",
             unsettled.len(),
             trials.len(),
             worst * 1000.0
-        );
+        ));
     }
     if !request.json && !trials.is_empty() {
-        print!(
-            "{}",
-            table::metrics(&trials, &format!("from seed {}", request.seed))
-        );
+        let printed = stdio::print(table::metrics(&trials, &format!("from seed {}", request.seed)));
+        // A trial's own failure says more than a closed output.
+        failure = failure.or(printed.err());
     }
     failure.map_or(Ok(()), Err)
 }

@@ -11,6 +11,7 @@ use super::failure::{Code, Failure, Outcome};
 use super::load::flag_failure;
 use super::progress::progress_bar;
 use super::render::render_text;
+use super::stdio;
 use super::{Output, interrupt, load};
 use crate::check::{self, flags};
 use crate::diag::suggest;
@@ -87,10 +88,13 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
         ));
         return Err(match written {
             Err(message) => failure.with_note(format!("error: {message}")),
-            Ok(()) => failure,
+            Ok(summary) => match stdio::print(summary) {
+                Err(closed) => closed,
+                Ok(()) => failure,
+            },
         });
     }
-    written.map_err(Failure::user)?;
+    stdio::print(written.map_err(Failure::user)?)?;
     if failed_jobs > 0 {
         return Err(Failure::printed(Code::User));
     }
@@ -161,14 +165,11 @@ fn resolve(args: &SweepArgs, file: &Path, output: Output) -> Result<Resolved, Fa
     let prepared = runner::prepare(settings);
     for p in &prepared {
         if let Err(diag) = &p.planned {
-            eprintln!(
+            stdio::eprintln(format!(
                 "setting `{}` is refused by preflight; its rows are recorded as `refused`:",
                 p.setting.label
-            );
-            eprint!(
-                "{}",
-                render_text(&ws.sources, std::slice::from_ref(diag), output.color)
-            );
+            ));
+            stdio::eprint(render_text(&ws.sources, std::slice::from_ref(diag), output.color));
         }
     }
     Ok(Resolved {
@@ -231,40 +232,47 @@ fn report_failed_jobs(sweep: &Resolved, seed: u64, done: &[(Job, JobOutcome)]) -
             _ => None,
         };
         if let Some(problem) = problem {
-            eprintln!(
+            stdio::eprintln(format!(
                 "error: job {} (setting `{}`, terrain `{}`, seed {}): {problem}",
                 job.index,
                 sweep.prepared[job.setting].setting.label,
                 sweep.terrain_texts[job.terrain],
                 job.seed(seed)
-            );
+            ));
             failed += 1;
         }
     }
     failed
 }
 
-/// Writes the CSV, the manifest and (for a whole sweep) the figure; prints the summary.
-fn write_results(dir: &Path, manifest: &Manifest, table: &Table, with_figure: bool) -> Result<(), String> {
+/// Writes the CSV, the manifest and (for a whole sweep) the figure; returns the figure's summary
+/// (empty for a shard) for standard output.
+fn write_results(
+    dir: &Path,
+    manifest: &Manifest,
+    table: &Table,
+    with_figure: bool,
+) -> Result<String, String> {
     let csv = dir.join(results::FILE);
     table.write(&csv).map_err(|e| e.to_string())?;
     manifest.write(dir).map_err(|e| e.to_string())?;
     let mut wrote = vec![format!("`{}` ({} rows)", csv.display(), table.rows.len())];
+    let mut summary = String::new();
     if with_figure {
         let fig = build_figure(manifest, table, &csv)?;
         let path = dir.join(FIGURE_FILE);
         let text = svg::render(&fig).map_err(|e| format!("cannot draw the figure: {e}"))?;
         std::fs::write(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
         wrote.push(format!("`{}`", path.display()));
-        print!("{}", figure::summary(&fig));
+        summary = figure::summary(&fig);
     } else {
         wrote.push(format!(
             "shard {}: merge the shards with `shovel sweep merge` for the figure",
             manifest.shard
         ));
     }
-    eprintln!("wrote {}", wrote.join(", "));
-    Ok(())
+    stdio::eprintln(format!("wrote {}", wrote.join(", ")));
+    Ok(summary)
 }
 
 fn build_figure(manifest: &Manifest, table: &Table, csv: &Path) -> Result<figure::Figure, String> {
@@ -302,5 +310,5 @@ fn run_merge(dirs: &[PathBuf], out: Option<&Path>) -> Outcome {
     );
     std::fs::create_dir_all(&dir)
         .map_err(|err| Failure::user(format!("cannot create `{}`: {err}", dir.display())))?;
-    write_results(&dir, &manifest, &table, true).map_err(Failure::user)
+    stdio::print(write_results(&dir, &manifest, &table, true).map_err(Failure::user)?)
 }

@@ -7,6 +7,7 @@
 use super::args::TestArgs;
 use super::failure::{Code, Failure, Outcome};
 use super::render::render_text;
+use super::stdio;
 use super::{Output, interrupt};
 use crate::check::scope::Workspace;
 use crate::diag::has_errors;
@@ -55,19 +56,19 @@ pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
         .map(|((file, spec), run)| report(&ws.sources, file, spec, run))
         .collect();
     for r in &reported {
-        print!("{}", block(r));
+        stdio::print(block(r))?;
     }
     let failed = reported.iter().filter(|r| !r.passed).count();
     let trials: usize = reported.iter().map(|r| r.trials).sum();
     let plural = |n: usize| if n == 1 { "" } else { "s" };
-    println!(
+    stdio::println(format!(
         "{} passed, {failed} failed ({} test{}, {trials} trial{}) in {:.1} s",
         reported.len() - failed,
         reported.len(),
         plural(reported.len()),
         plural(trials),
         started.elapsed().as_secs_f64()
-    );
+    ))?;
     let mut failure = (failed > 0).then(|| Failure::printed(Code::User));
     if let Some(out) = &args.junit {
         let written = junit::report(&reported)

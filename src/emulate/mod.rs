@@ -125,9 +125,10 @@ impl Shared {
     }
 }
 
-/// Writes one line of the emulator's log (stderr).
+/// Writes one line of the emulator's log (stderr; lost, not a panic, when nobody reads it).
 pub(crate) fn log(message: &str) {
-    eprintln!("shovel emulate: {message}");
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "shovel emulate: {message}");
 }
 
 /// The emulator.
