@@ -27,7 +27,7 @@
 //! 7. **record** ([`record::Recorder`]): MCAP beside the loop, off the tick path.
 //!
 //! Around them: [`sweep`], [`script_test`] and [`calibrate`] run many simulated trials; [`plot`]
-//! draws SVGs; [`cli`] is the command line.
+//! draws SVGs; [`output`] replaces the files they write whole; [`cli`] is the command line.
 //!
 //! # The short way in
 //! ```
@@ -53,6 +53,7 @@ pub mod control;
 pub mod diag;
 pub mod emulate;
 pub mod geometry;
+pub mod output;
 pub mod parse;
 pub mod pipeline;
 pub mod plot;

@@ -293,3 +293,54 @@ fn a_reader_that_closes_early_ends_each_subcommand_quietly_with_141() {
         "the recording is finished with its footer magic"
     );
 }
+
+/// An output that names a file the run reads — the script itself, through another spelling or
+/// a hard link — is a command-line mistake (2), refused before anything is written: the script
+/// is left as it was.
+#[test]
+fn an_output_over_an_input_is_refused_and_the_input_kept() {
+    let dir = support::temp("cli", "clobber");
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let script = dir.join("victim.dig");
+    std::fs::copy(
+        support::repo().join("scripts/tutorial/01_first_scoop.dig"),
+        &script,
+    )
+    .expect("copy");
+    let tests = dir.join("tests.dig");
+    std::fs::copy(support::repo().join("tests/fixtures/test/outcomes.dig"), &tests).expect("copy");
+    let linked = dir.join("linked.dig");
+    std::fs::hard_link(&script, &linked).expect("hard link");
+    let original = std::fs::read(&script).expect("read");
+    let (s, t, l) = (
+        script.display().to_string(),
+        tests.display().to_string(),
+        linked.display().to_string(),
+    );
+    let same_by_another_name = format!("{}/../clobber/victim.dig", dir.display());
+    let commands: [Vec<&str>; 5] = [
+        vec!["sim", &s, "--record", &s],
+        vec!["plan", &s, "-o", &same_by_another_name],
+        vec!["plot", &s, "-o", &l],
+        vec!["test", &t, "--junit", &t],
+        vec!["run", &s, "--robot", "127.0.0.1", "--record", &s],
+    ];
+    for args in &commands {
+        let run = Run::new(args);
+        assert_eq!(run.code(), 2, "{args:?}: {}", run.stderr());
+        assert!(
+            run.stderr().contains("would overwrite"),
+            "{args:?}: {}",
+            run.stderr()
+        );
+    }
+    assert_eq!(
+        std::fs::read(&script).expect("read"),
+        original,
+        "the script is untouched"
+    );
+    assert_eq!(
+        std::fs::read(&tests).expect("read"),
+        std::fs::read(support::repo().join("tests/fixtures/test/outcomes.dig")).expect("read")
+    );
+}

@@ -145,6 +145,6 @@ impl Manifest {
             source,
         };
         let text = serde_json::to_string_pretty(self).map_err(|e| fail(e.into()))?;
-        std::fs::write(&path, text + "\n").map_err(fail)
+        crate::output::replace(&path, text + "\n").map_err(fail)
     }
 }

@@ -273,7 +273,7 @@ pub fn run(
     let table = report.text(&calibration.objective);
     let put = |name: &str, text: &str| -> Result<(), CalibrateError> {
         let path = out.join(name);
-        std::fs::write(&path, text).map_err(write_error(&path))
+        crate::output::replace(&path, text).map_err(write_error(&path))
     };
     let header = fitted_header(calibration, options.file, &report);
     put(

@@ -318,7 +318,7 @@ impl Report {
             path: path.display().to_string(),
             source: std::io::Error::other(e),
         };
-        let mut writer = csv::Writer::from_path(path).map_err(fail)?;
+        let mut writer = csv::Writer::from_writer(Vec::new());
         writer.write_record(CSV_HEADER).map_err(fail)?;
         let num = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
         for c in &self.cells {
@@ -361,7 +361,8 @@ impl Report {
             ];
             writer.write_record(&row).map_err(fail)?;
         }
-        writer.flush().map_err(|source| CalibrateError::Write {
+        let bytes = writer.into_inner().map_err(|e| fail(e.into_error().into()))?;
+        crate::output::replace(path, bytes).map_err(|source| CalibrateError::Write {
             path: path.display().to_string(),
             source,
         })

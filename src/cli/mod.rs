@@ -8,6 +8,7 @@ mod emulate;
 pub mod failure;
 mod interrupt;
 mod load;
+mod outputs;
 mod plan;
 mod plot;
 mod progress;

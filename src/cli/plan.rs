@@ -3,19 +3,20 @@
 
 use super::args::{PlanArgs, PlanFormat};
 use super::failure::Outcome;
-use super::{Output, load, stdio};
+use super::{Output, load, outputs, stdio};
 use crate::trajectory::Trajectory;
 use std::io::Write;
 
 pub(super) fn run(args: &PlanArgs, output: Output) -> Outcome {
     let loaded = load::routine(&args.file, args.routine.as_deref())?;
+    outputs::refuse_overwriting("-o", args.output.as_deref(), &outputs::inputs(&loaded.ws.sources))?;
     let trajectory = loaded.compile_showing_preflight(output)?;
     let text = match args.format {
         PlanFormat::Csv => to_csv(&trajectory),
         PlanFormat::Json => to_json(&trajectory),
     };
     let written = match args.output.as_deref() {
-        Some(path) => std::fs::write(path, text).map_err(|e| (path.display().to_string(), e)),
+        Some(path) => crate::output::replace(path, text).map_err(|e| (format!("`{}`", path.display()), e)),
         None => std::io::stdout()
             .lock()
             .write_all(text.as_bytes())

@@ -5,12 +5,13 @@
 
 use super::args::PlotArgs;
 use super::failure::{Failure, Outcome};
-use super::{Output, load};
+use super::{Output, load, outputs};
 use crate::plot::{self, Input, PlotError};
 use std::path::Path;
 
 pub(super) fn run(args: &PlotArgs, output: Output) -> Outcome {
     let (file, routine) = (args.file.as_path(), args.routine.as_deref());
+    outputs::refuse_overwriting("-o", Some(&args.output), &[file.to_path_buf()])?;
     let svg = match plot::input_kind(file) {
         Ok(Input::Recording) => {
             if routine.is_some() {

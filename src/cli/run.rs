@@ -8,7 +8,7 @@
 use super::args::RunArgs;
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
-use super::{interrupt, load, table};
+use super::{interrupt, load, outputs, table};
 use crate::record::RunInfo;
 use crate::robot::config::RobotConfig;
 use crate::run::Ending;
@@ -17,6 +17,9 @@ use crate::source::SourceMap;
 
 pub(super) fn run(request: &RunArgs) -> Outcome {
     let loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let mut inputs = outputs::inputs(&loaded.ws.sources);
+    inputs.extend(request.config.clone());
+    outputs::refuse_overwriting("--record", request.record.as_deref(), &inputs)?;
     let config = match &request.config {
         Some(path) => RobotConfig::load(path).map_err(|error| {
             let mut sources = SourceMap::new();

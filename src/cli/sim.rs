@@ -8,7 +8,7 @@
 use super::args::SimArgs;
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
-use super::{interrupt, load, table};
+use super::{interrupt, load, outputs, table};
 use crate::pipeline;
 use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
@@ -18,6 +18,8 @@ use crate::run::simulate::{Pace, simulate_trial};
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let inputs = outputs::inputs(&loaded.ws.sources);
+    outputs::refuse_overwriting("--record", request.record.as_deref(), &inputs)?;
     let terrain = loaded.terrain("--terrain", &request.terrain)?;
     if let Some(text) = &request.controller {
         loaded.routine.controller = loaded.controller(text)?;

@@ -262,7 +262,7 @@ fn write_results(
         let fig = build_figure(manifest, table, &csv)?;
         let path = dir.join(FIGURE_FILE);
         let text = svg::render(&fig).map_err(|e| format!("cannot draw the figure: {e}"))?;
-        std::fs::write(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+        crate::output::replace(&path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
         wrote.push(format!("`{}`", path.display()));
         summary = figure::summary(&fig);
     } else {

@@ -7,8 +7,8 @@
 use super::args::TestArgs;
 use super::failure::{Code, Failure, Outcome};
 use super::render::render_text;
-use super::stdio;
 use super::{Output, interrupt};
+use super::{outputs, stdio};
 use crate::check::scope::Workspace;
 use crate::diag::has_errors;
 use crate::pipeline;
@@ -34,6 +34,7 @@ pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
             Err(err) => return Err(Failure::user(format!("cannot read `{}`: {err}", path.display()))),
         }
     }
+    outputs::refuse_overwriting("--junit", args.junit.as_deref(), &outputs::inputs(&ws.sources))?;
     if has_errors(&ws.diagnostics) {
         let taken = std::mem::take(&mut ws.diagnostics);
         let diagnostics = super::check::sorted(&ws, taken);
@@ -74,7 +75,7 @@ pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
         let written = junit::report(&reported)
             .to_string()
             .map_err(|e| e.to_string())
-            .and_then(|xml| std::fs::write(out, xml).map_err(|e| e.to_string()));
+            .and_then(|xml| crate::output::replace(out, xml).map_err(|e| e.to_string()));
         if let Err(err) = written {
             failure = Some(Failure::user(format!(
                 "cannot write the JUnit report `{}`: {err}",

@@ -79,7 +79,7 @@ pub fn routine_svg(routine: &Routine, trajectory: &Trajectory) -> Result<String,
 
 /// Writes the SVG to `out`.
 pub fn write(out: &Path, svg: &str) -> Result<(), PlotError> {
-    std::fs::write(out, svg).map_err(|source| PlotError::Write {
+    crate::output::replace(out, svg).map_err(|source| PlotError::Write {
         path: out.to_owned(),
         source,
     })

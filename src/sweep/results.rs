@@ -129,12 +129,13 @@ impl Table {
             path: path.display().to_string(),
             source,
         };
-        let mut writer = csv::Writer::from_path(path).map_err(fail)?;
+        let mut writer = csv::Writer::from_writer(Vec::new());
         writer.write_record(&self.header).map_err(fail)?;
         for row in &self.rows {
             writer.write_record(row).map_err(fail)?;
         }
-        writer.flush().map_err(|e| fail(e.into()))
+        let bytes = writer.into_inner().map_err(|e| fail(e.into_error().into()))?;
+        crate::output::replace(path, bytes).map_err(|e| fail(e.into()))
     }
 
     pub fn read(path: &Path) -> Result<Table, ResultsError> {
