@@ -372,6 +372,41 @@ mod tests {
         );
     }
 
+    /// Every interval of the table keeps the bisection's promises: at most max(1 mm, size/20,000)
+    /// of arc, a tangent turning by at most 0.01 rad, a speed changing by at most 2 %; and the
+    /// distances are the quadrature's, node to node.
+    #[test]
+    fn each_interval_of_the_table_keeps_the_bisections_bounds() {
+        for curve in [1.0, 0.5, 1e-3] {
+            let path = paper_path(curve);
+            let bezier = path.curve();
+            let size = bezier.control_polygon_length();
+            let longest = MAX_INTERVAL.max(size / 20_000.0);
+            for pair in path.table.windows(2) {
+                let (a, b) = (pair[0], pair[1]);
+                let arc = b.distance - a.distance;
+                assert!(
+                    arc > 0.0 && arc <= longest,
+                    "curve {curve}: an interval of {arc} m"
+                );
+                assert!((arc - bezier.arc_length(a.u, b.u)).abs() <= 1e-15 * size * 4.0);
+                let turn = bezier.derivative(a.u).angle(&bezier.derivative(b.u));
+                assert!(turn <= MAX_TURN, "curve {curve}: turns {turn} rad");
+                let ratio = a.speed.max(b.speed) / a.speed.min(b.speed);
+                assert!(ratio <= MAX_SPEED_RATIO, "curve {curve}: speed ratio {ratio}");
+                assert_eq!((a.speed, b.speed), (bezier.speed(a.u), bezier.speed(b.u)));
+            }
+        }
+    }
+
+    /// A curve with a cusp (P2 = P0: the speed vanishes at u = 1/2) cannot be tabulated to those
+    /// bounds: the bisection gives up at its depth limit instead of running on.
+    #[test]
+    fn a_cusp_is_not_tabulated() {
+        let cusp = Bezier::new(Vector3::zeros(), Vector3::new(0.1, 0.0, 0.0), Vector3::zeros());
+        assert!(tabulate(&cusp).is_none());
+    }
+
     /// A tiny curve parameter is tabulated (the bend is then very sharp, but resolved); one
     /// whose bend is below f64's resolution is an error.
     #[test]

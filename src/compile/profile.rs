@@ -258,6 +258,27 @@ mod tests {
         (v, a)
     }
 
+    /// A motion without a positive, finite speed and acceleration cannot be timed: each of the
+    /// four conditions alone refuses it.
+    #[test]
+    fn a_motion_needs_a_positive_finite_speed_and_acceleration() {
+        assert!(SpeedProfile::rest_to_rest("drag", 0.25, 0.04, 0.5).is_ok());
+        for (speed, accel) in [
+            (0.0, 0.5),
+            (0.04, 0.0),
+            (f64::INFINITY, 0.5),
+            (0.04, f64::INFINITY),
+        ] {
+            assert!(
+                matches!(
+                    SpeedProfile::rest_to_rest("drag", 0.25, speed, accel),
+                    Err(CompileError::Untimeable { motion: "drag" })
+                ),
+                "speed {speed}, accel {accel}"
+            );
+        }
+    }
+
     /// A trapezoid starts at 0, ends exactly at its length, and never exceeds speed or accel.
     #[test]
     fn trapezoid_reaches_its_end_within_its_bounds() {
