@@ -277,6 +277,31 @@ mod tests {
                 "speed {speed}, accel {accel}"
             );
         }
+        // Along a path, one segment without a length, a speed limit or an acceleration bound is
+        // enough to refuse the whole.
+        let good = PathSegment {
+            length: 0.1,
+            speed_limit: 0.04,
+            accel: 0.5,
+        };
+        assert!(SpeedProfile::along_path("dive", &[good, good]).is_ok());
+        let bad = [
+            PathSegment { length: -0.1, ..good },
+            PathSegment {
+                speed_limit: 0.0,
+                ..good
+            },
+            PathSegment { accel: 0.0, ..good },
+        ];
+        for segment in bad {
+            assert!(
+                matches!(
+                    SpeedProfile::along_path("dive", &[good, segment]),
+                    Err(CompileError::Untimeable { motion: "dive" })
+                ),
+                "{segment:?}"
+            );
+        }
     }
 
     /// A trapezoid starts at 0, ends exactly at its length, and never exceeds speed or accel.
