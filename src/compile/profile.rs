@@ -304,6 +304,29 @@ mod tests {
         }
     }
 
+    /// A path cut into pieces with the same limits is the same motion as the uncut one: no stop
+    /// and no slowing where the pieces meet (the fastest profile is the one trapezoid).
+    #[test]
+    fn pieces_with_equal_limits_move_like_one_trapezoid() {
+        let whole = SpeedProfile::rest_to_rest("drag", 0.25, 0.04, 0.5).unwrap();
+        let piece = |length| PathSegment {
+            length,
+            speed_limit: 0.04,
+            accel: 0.5,
+        };
+        for cuts in [vec![0.125, 0.125], vec![0.001, 0.2, 0.049], vec![0.0004, 0.2496]] {
+            let segments: Vec<PathSegment> = cuts.iter().map(|&l| piece(l)).collect();
+            let cut = SpeedProfile::along_path("drag", &segments).unwrap();
+            assert_eq!(cut.periods(), whole.periods(), "{cuts:?}");
+            for k in 0..=whole.periods() {
+                assert!(
+                    (cut.distance_at(k) - whole.distance_at(k)).abs() < 1e-12,
+                    "{cuts:?} at {k}"
+                );
+            }
+        }
+    }
+
     /// A trapezoid starts at 0, ends exactly at its length, and never exceeds speed or accel.
     #[test]
     fn trapezoid_reaches_its_end_within_its_bounds() {
