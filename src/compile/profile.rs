@@ -304,6 +304,18 @@ mod tests {
         }
     }
 
+    /// One motion may last exactly [`MAX_DURATION`] (a 299.5 m trapezoid at 0.5 m/s and
+    /// 0.5 m/s²: 1 + 598 + 1 s) and no more.
+    #[test]
+    fn a_motion_may_last_exactly_the_longest_duration() {
+        let longest = SpeedProfile::rest_to_rest("drag", 299.5, 0.5, 0.5).expect("600 s is allowed");
+        assert_eq!(longest.periods() as f64 * DT, MAX_DURATION);
+        assert!(matches!(
+            SpeedProfile::rest_to_rest("drag", 299.5 + 0.5 * DT, 0.5, 0.5),
+            Err(CompileError::TooLong { motion: "drag", .. })
+        ));
+    }
+
     /// A path cut into pieces with the same limits is the same motion as the uncut one: no stop
     /// and no slowing where the pieces meet (the fastest profile is the one trapezoid).
     #[test]
