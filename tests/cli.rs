@@ -273,16 +273,18 @@ fn a_reader_that_closes_early_ends_each_subcommand_quietly_with_141() {
         ],
     ];
     for args in &commands {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        // The reading end is closed before shovel starts: its first write meets no reader. (A
+        // pipe handed over open and closed after the spawn could still be held for a moment
+        // by another test's child between its fork and exec, and take the write.)
+        let (reader, writer) = std::io::pipe().expect("a pipe");
+        drop(reader);
+        let output = Command::new(env!("CARGO_BIN_EXE_shovel"))
             .args(args)
             .current_dir(support::repo())
-            .stdout(std::process::Stdio::piped())
+            .stdout(writer)
             .stderr(std::process::Stdio::piped())
-            .spawn()
+            .output()
             .expect("run shovel");
-        // Close the reading end before the first line is written.
-        drop(child.stdout.take());
-        let output = child.wait_with_output().expect("wait for shovel");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(141), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
