@@ -352,6 +352,29 @@ mod tests {
         assert_eq!(profile.periods(), 3205);
     }
 
+    /// The first period reaching a distance is the one at or past it whose predecessor is short
+    /// of it; and the peak speed is the largest finite-difference speed, to within one period's
+    /// acceleration (a trapezoid cruises at its speed, stretched by less than 0.1 %).
+    #[test]
+    fn the_first_period_reaching_a_distance_and_the_peak_speed() {
+        let profile = SpeedProfile::rest_to_rest("drag", 0.25, 0.04, 0.25).unwrap();
+        for i in 1..=100 {
+            let distance = 0.25 * i as f64 / 100.0;
+            let k = profile.first_period_reaching(distance);
+            assert!(profile.distance_at(k) >= distance, "{distance}");
+            assert!(k == 0 || profile.distance_at(k - 1) < distance, "{distance}");
+        }
+        assert_eq!(profile.first_period_reaching(0.0), 0);
+        let (v, _) = differences(&profile);
+        let fastest = v.iter().copied().fold(0.0, f64::max);
+        let peak = profile.peak_speed();
+        assert!(
+            (peak - fastest).abs() <= 0.25 * DT,
+            "peak {peak}, sampled {fastest}"
+        );
+        assert!(peak > 0.04 * 0.999 && peak <= 0.04, "{peak}");
+    }
+
     /// A distance too short to reach cruise speed gives a triangle within the accel bound.
     #[test]
     fn short_motion_is_a_triangle() {
