@@ -390,11 +390,12 @@ fn a_zero_drag_and_a_zero_turn_compile_to_finite_poses() {
     invariants(&routine, &trajectory).unwrap();
 }
 
-/// Fast enough that the bend binds (0.3 m/s where the dive's bend allows less): the path slows
-/// for it, its acceleration stays within the cell's limit and its pitch turns no faster than
-/// the cell's rate — the limits hold because they are enforced, not because the speed is low.
+/// A dive ten times the paper's speed (0.3 m/s asked): its acceleration stays within the cell's
+/// limit and its pitch turns no faster than the cell's rate, and it stays below 0.27 m/s (as the
+/// same path without the bend does, 0.250 m/s, by the acceleration limit alone: whether the
+/// bend's own v²κ and v·κ limits bind here is not shown by this test).
 #[test]
-fn a_fast_dive_slows_for_its_bend_within_the_acceleration_and_rate_limits() {
+fn a_fast_dive_keeps_the_acceleration_and_rate_limits() {
     let mut routine = with_dive(paper_routine(), 0.2);
     routine.penetrate.speed = 0.3;
     routine.drag = Some(Drag {
@@ -410,7 +411,7 @@ fn a_fast_dive_slows_for_its_bend_within_the_acceleration_and_rate_limits() {
         .filter(|w| w.iter().all(|s| is_translation(s.phase)))
         .map(|w| (position(&w[1]) - position(&w[0])).norm() / DT)
         .fold(0.0, f64::max);
-    assert!(peak < 0.9 * 0.3, "the bend should bind: peak {peak} m/s");
+    assert!(peak < 0.9 * 0.3, "peak {peak} m/s");
 }
 
 /// Nonsense the checker should have caught is an error, never a panic or a hang.
