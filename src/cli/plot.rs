@@ -22,20 +22,23 @@ pub(super) fn run(args: &PlotArgs, output: Output) -> Outcome {
             }
             plot::recording_svg(file)
         }
-        Ok(Input::Script) => routine_svg(file, routine, output)?,
+        Ok(Input::Script) => routine_svg(file, routine, &args.output, output)?,
         Err(err) => Err(err),
     };
     svg.and_then(|svg| plot::write(&args.output, &svg))
         .map_err(|err| Failure::user(err.to_string()))
 }
 
-/// Checks and compiles the routine, printing preflight's findings as warnings, and draws it.
+/// Checks and compiles the routine (refusing an output over any file it reads), printing preflight's findings as warnings, and draws it.
 fn routine_svg(
     file: &Path,
     routine: Option<&str>,
+    out: &Path,
     output: Output,
 ) -> Result<Result<String, PlotError>, Failure> {
     let loaded = load::routine(file, routine)?;
+    // Every file the script reads (its `use`s too), as the other subcommands refuse.
+    outputs::refuse_overwriting("-o", Some(out), &outputs::inputs(&loaded.ws.sources))?;
     let trajectory = loaded.compile_showing_preflight(output)?;
     let selected = &loaded.routine;
     Ok(plot::routine_svg(selected, &trajectory))
