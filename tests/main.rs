@@ -21,6 +21,7 @@ mod plot;
 mod primitives;
 mod raic_stall;
 mod reach;
+mod record_cli;
 mod recording;
 mod reference;
 mod robot_run;

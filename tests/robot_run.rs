@@ -2,7 +2,7 @@
 //! runs in-process (so the tests can read its arm) or as its own `shovel emulate` process (so a
 //! test can kill it), each test on its own 127.0.0.x since the ports are fixed as on a robot.
 //! What is checked is the robot path's contract: the same routine gives the simulator's metrics
-//! through RTDE; every failure path — a P-stop, the client killed, the emulator killed, Ctrl-C,
+//! through RTDE; every failure path — a P-stop, the client killed, the emulator killed, a hang-up,
 //! a routine preflight refuses, bad settings — ends with the right exit code, a stopped arm and
 //! a complete recording (or, when refused, no motion and no recording).
 
@@ -332,7 +332,9 @@ fn the_emulator_killed_mid_routine_makes_run_exit_3_with_a_complete_recording() 
 
 #[cfg(unix)]
 #[test]
-fn ctrl_c_mid_routine_stops_the_arm_and_finalises_the_recording() {
+/// A hang-up (the SSH session running `shovel run` dropped) is handled as Ctrl-C is: the arm is
+/// stopped first, then the recording finished.
+fn a_hangup_mid_routine_stops_the_arm_and_finalises_the_recording() {
     let ip = loopback(45);
     let handle = emulator(ip, "pebbles", 0);
     let path = temp("interrupted.mcap");
@@ -341,7 +343,7 @@ fn ctrl_c_mid_routine_stops_the_arm_and_finalises_the_recording() {
         .expect("start shovel");
     assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
     std::thread::sleep(Duration::from_secs(7));
-    signal(&child, "-INT");
+    signal(&child, "-HUP");
     let out = child.wait_with_output().expect("wait");
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     let status = handle.status();

@@ -47,6 +47,8 @@ pub enum Command {
     Plot(PlotArgs),
     /// Run the `test` items of scripts (files, or directories recursively) in the simulator.
     Test(TestArgs),
+    /// Work with recordings: salvage one cut short, or export its channels as CSV tables.
+    Record(RecordArgs),
 }
 
 /// `shovel check`.
@@ -254,4 +256,47 @@ pub enum CheckFormat {
 pub enum PlanFormat {
     Csv,
     Json,
+}
+
+/// `shovel record`.
+#[derive(Debug, clap::Args)]
+pub struct RecordArgs {
+    #[command(subcommand)]
+    pub command: RecordCommand,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum RecordCommand {
+    /// Copy every complete message of a recording cut short (`kill -9`, power lost, disk full)
+    /// into a complete file that every reader opens, and say how many were saved.
+    Repair {
+        /// The damaged recording (it is only read).
+        #[arg(value_name = "IN.mcap")]
+        input: PathBuf,
+        /// The repaired recording to write.
+        #[arg(short, long, value_name = "OUT.mcap")]
+        output: PathBuf,
+    },
+    /// A recording's channels as tables: one topic to standard output (or `-o FILE`) with
+    /// `--topic`, or one file per topic into the folder `-o DIR`.
+    Export {
+        /// The recording (`sim --record`, `run --record`, or a repaired one).
+        #[arg(value_name = "REC.mcap")]
+        input: PathBuf,
+        /// The table format.
+        #[arg(long, value_enum, default_value_t = ExportFormat::Csv)]
+        format: ExportFormat,
+        /// Export only this topic (`/wrench`, `/joints`, …).
+        #[arg(long, value_name = "TOPIC")]
+        topic: Option<String>,
+        /// With `--topic`: the file to write (default standard output). Without: the folder
+        /// that receives one `TOPIC.csv` per topic.
+        #[arg(short, long, value_name = "FILE|DIR")]
+        output: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExportFormat {
+    Csv,
 }

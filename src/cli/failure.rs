@@ -7,7 +7,7 @@
 //! | 1 | the files are wrong or the run failed: a script or settings file that does not check, preflight refused, a test failed, a file could not be read or written, a simulated trial ended on the guard or an unreachable pose (a joint driven past a limit is a simulated P-stop: a result) |
 //! | 2 | the command line is wrong: clap's own errors, a malformed flag, or a flag naming or writing something that does not resolve or check (`--routine`, `--terrain`, `--controller`, `--set`, `--baseline`, `--calibration`); an output (`-o`, `--record`, `--junit`) that names a file the run reads |
 //! | 3 | the robot or its link ended the run (P-stop, E-stop, lost link, refused command), or the virtual UR5e could not start |
-//! | 130 | interrupted (Ctrl-C, SIGTERM), after stopping the arm and finalising the recording |
+//! | 130 | interrupted by SIGINT (Ctrl-C), SIGTERM, SIGHUP or SIGQUIT, after stopping the arm and finalising the recording |
 //! | 141 | standard output closed before everything was written (`… \| head`): ended quietly |
 
 use super::Output;

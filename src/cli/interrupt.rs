@@ -1,6 +1,8 @@
-//! Ctrl-C for the commands that move an arm (`sim`, `run`): the first SIGINT or SIGTERM sets a
-//! flag the loop polls each tick (it stops the arm and finalises the recording, then exits
-//! 130); a second one, should anything hang, exits at once.
+//! Interruptions for the commands that run trials or move an arm (`sim`, `run`, `sweep`, `test`,
+//! `calibrate`): the first SIGINT (Ctrl-C), SIGTERM, SIGHUP (the terminal or SSH session gone)
+//! or SIGQUIT (Ctrl-\\) sets a flag the loop polls each tick — it stops the arm, finalises the
+//! recording and exits 130; a second one, should anything hang, exits at once. Only SIGKILL
+//! cannot be caught: `shovel record repair` salvages what such a run recorded.
 
 use super::failure::Code;
 use super::stdio;
@@ -10,7 +12,8 @@ use std::sync::atomic::AtomicBool;
 /// Installs the handlers and returns the flag they set.
 pub(super) fn catch() -> Arc<AtomicBool> {
     let interrupt = Arc::new(AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+    for signal in [SIGINT, SIGTERM, SIGHUP, SIGQUIT] {
         let registered = signal_hook::flag::register_conditional_shutdown(
             signal,
             Code::Interrupted as i32,
@@ -19,7 +22,7 @@ pub(super) fn catch() -> Arc<AtomicBool> {
         .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&interrupt)));
         if let Err(err) = registered {
             stdio::eprintln(format!(
-                "warning: cannot catch Ctrl-C ({err}); an interrupted run will not finalise its recording"
+                "warning: cannot catch signal {signal} ({err}); an interrupted run will not finalise its recording"
             ));
         }
     }

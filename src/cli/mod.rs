@@ -12,6 +12,7 @@ mod outputs;
 mod plan;
 mod plot;
 mod progress;
+mod record;
 pub mod render;
 mod run;
 mod sim;
@@ -50,6 +51,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Calibrate(args) => calibrate::run(args, output),
         Command::Plot(args) => plot::run(args, output),
         Command::Test(args) => test::run(args, output),
+        Command::Record(args) => record::run(args),
     };
     match outcome {
         Ok(()) => 0,

@@ -29,6 +29,20 @@ pub enum RecordError {
     Finish { path: PathBuf, source: mcap::McapError },
     #[error("cannot flush recording `{}`: {source}", path.display())]
     Flush { path: PathBuf, source: std::io::Error },
+    #[error("cannot read recording `{}`: {source}", path.display())]
+    Read { path: PathBuf, source: mcap::McapError },
+    #[error("`{}` is not an MCAP recording: it does not start with the MCAP magic and header", path.display())]
+    NoHeader { path: PathBuf },
+    #[error("recording `{p}` is cut short ({source}); `shovel record repair {p} -o REPAIRED.mcap` salvages what it holds", p = path.display())]
+    Cut { path: PathBuf, source: mcap::McapError },
+    #[error("a `{topic}` message of recording `{}` is not JSON: {source}", path.display())]
+    NotJson {
+        path: PathBuf,
+        topic: String,
+        source: serde_json::Error,
+    },
+    #[error("cannot copy recording `{}`: {source}", path.display())]
+    Copy { path: PathBuf, source: mcap::McapError },
     #[error("the writer thread of recording `{}` panicked; the file may be incomplete", path.display())]
     Panicked { path: PathBuf },
 }
@@ -44,6 +58,11 @@ impl RecordError {
             | RecordError::Write { path, .. }
             | RecordError::Finish { path, .. }
             | RecordError::Flush { path, .. }
+            | RecordError::Read { path, .. }
+            | RecordError::NoHeader { path }
+            | RecordError::Copy { path, .. }
+            | RecordError::Cut { path, .. }
+            | RecordError::NotJson { path, .. }
             | RecordError::Panicked { path } => path,
         }
     }

@@ -22,7 +22,10 @@
 //!
 //! Completeness: [`Recorder::finish`] drains the ring and writes the summary; if it is never
 //! called (an error return, a panic unwinding through the loop), `Drop` does the same, best
-//! effort. Only a hard kill loses the unfinished last chunk (about 0.2 s of ticks).
+//! effort. Only a hard kill loses the unfinished last chunk (about 0.2 s of ticks): chunks end
+//! between ticks and go to the file whole, so what precedes the cut is whole ticks that the
+//! official readers stream, and that `shovel record repair` ([`repair`]) copies into a
+//! complete file.
 //!
 //! Nothing is ever dropped: when the ring is full (the writer has fallen ~8 s of robot time
 //! behind, or a simulation outruns it), [`Recorder::tick`] waits for room — spinning, then
@@ -31,7 +34,9 @@
 
 mod channel;
 mod error;
+pub mod export;
 pub mod message;
+pub mod repair;
 pub mod schema;
 mod writer;
 

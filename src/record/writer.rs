@@ -30,8 +30,21 @@ use std::time::Duration;
 pub const LIBRARY: &str = concat!("shovel ", env!("CARGO_PKG_VERSION"));
 
 /// Target uncompressed chunk size: about 0.2 s of ticks, so a hard kill (no `finish`, no
-/// `Drop`) loses little, while zstd still sees enough repetition to compress well.
+/// `Drop`) loses little, while zstd still sees enough repetition to compress well. The recorder
+/// ends a chunk only between ticks, once it holds this much message data, and flushes it to the
+/// file at once: after `kill -9` the file holds whole ticks in whole chunks, up to the last one.
 pub const CHUNK_SIZE: u64 = 256 * 1024;
+
+/// How every shovel MCAP file is written (recordings and their repaired copies): zstd chunks of
+/// [`CHUNK_SIZE`], compressed on the writing thread, no profile.
+pub(super) fn options(library: &str) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_threads(0)
+        .profile("")
+        .library(library)
+        .chunk_size(Some(CHUNK_SIZE))
+}
 
 /// How long the thread sleeps when the ring is empty (ticks arrive every 2 ms on the robot).
 const IDLE: Duration = Duration::from_millis(1);
@@ -75,6 +88,8 @@ pub(super) struct Sink {
     channel_ids: [u16; Channel::COUNT],
     messages: [u64; Channel::COUNT],
     ticks: u64,
+    /// Message bytes written into the open chunk.
+    chunk_bytes: u64,
     /// The one serialisation buffer every message is encoded into.
     buffer: Vec<u8>,
     /// Grid scratch: the heights' bytes and their base64 text.
@@ -96,12 +111,9 @@ impl Sink {
             path: path.to_owned(),
             source,
         })?;
-        let mut mcap = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .compression_threads(0)
-            .profile("")
-            .library(LIBRARY)
-            .chunk_size(Some(CHUNK_SIZE))
+        // Chunks are ended by `tick`, so that none splits a tick.
+        let mut mcap = options(LIBRARY)
+            .chunk_size(None)
             .create(BufWriter::new(file))
             .map_err(header_error)?;
 
@@ -135,6 +147,7 @@ impl Sink {
             channel_ids,
             messages: [0; Channel::COUNT],
             ticks: 0,
+            chunk_bytes: 0,
             buffer: Vec::with_capacity(1024),
             grid_bytes: Vec::new(),
             grid_text: String::new(),
@@ -201,6 +214,15 @@ impl Sink {
         self.put(Channel::Joints, ns, &joints)?;
         self.put(Channel::Phase, ns, &PhaseMessage::new(t, r.phase))?;
         self.ticks += 1;
+        if self.chunk_bytes >= CHUNK_SIZE {
+            // Ends the chunk and pushes it, whole, to the file.
+            self.mcap.flush().map_err(|source| RecordError::Write {
+                path: self.path.clone(),
+                topic: Channel::Phase.topic(),
+                source,
+            })?;
+            self.chunk_bytes = 0;
+        }
         Ok(())
     }
 
@@ -254,6 +276,7 @@ impl Sink {
                 source,
             })?;
         self.messages[i] += 1;
+        self.chunk_bytes += self.buffer.len() as u64;
         Ok(())
     }
 

@@ -2,6 +2,12 @@
 """Read a shovel recording with the official `mcap` Python package (a peer of the Rust writer).
 
 Usage: read_recording.py FILE.mcap [--ticks N]
+       read_recording.py FILE.mcap --stream
+
+With --stream, reads the file as a reader without the summary does (a recording cut short by
+`kill -9` has none): linearly, message by message, until the end or the first record that is not
+whole, and prints per-channel counts and why reading stopped (`stopped`, null when the file was
+read to its end).
 
 Prints a JSON summary (per channel: message count, schema name and encodings, first and last
 log_time; metadata record names and keys; chunk count) and exits 1 if the file is structurally
@@ -15,7 +21,7 @@ import argparse
 import json
 import sys
 
-from mcap.reader import make_reader
+from mcap.reader import NonSeekingReader, make_reader
 
 DT_NS = 2_000_000
 PER_TICK = {
@@ -34,11 +40,27 @@ CHANNELS = {**PER_TICK, **OCCASIONAL}
 METADATA_KEYS = {"routine", "source", "controller", "terrain", "seed", "version"}
 
 
+def stream(path: str) -> int:
+    counts = {}
+    stopped = None
+    with open(path, "rb") as f:
+        try:
+            for _schema, channel, _message in NonSeekingReader(f).iter_messages(log_time_order=False):
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        except Exception as e:  # the cut: whatever the reader raises there
+            stopped = f"{type(e).__name__}: {e}"
+    print(json.dumps({"path": path, "counts": counts, "messages": sum(counts.values()), "stopped": stopped}))
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("path")
     parser.add_argument("--ticks", type=int, default=None)
+    parser.add_argument("--stream", action="store_true")
     args = parser.parse_args()
+    if args.stream:
+        return stream(args.path)
 
     problems = []
     with open(args.path, "rb") as f:

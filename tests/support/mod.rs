@@ -28,6 +28,16 @@ pub(crate) fn interrupted<S: AsRef<std::ffi::OsStr>>(
     args: &[S],
     after: std::time::Duration,
 ) -> std::process::Output {
+    signalled(args, "-INT", after)
+}
+
+/// Starts `shovel` with `args`, sends it `signal` (as `kill` spells it: `-HUP`, `-9`) after
+/// `after`, and waits for it.
+pub(crate) fn signalled<S: AsRef<std::ffi::OsStr>>(
+    args: &[S],
+    signal: &str,
+    after: std::time::Duration,
+) -> std::process::Output {
     use std::process::{Command, Stdio};
     let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
         .args(args)
@@ -38,7 +48,7 @@ pub(crate) fn interrupted<S: AsRef<std::ffi::OsStr>>(
         .expect("start shovel");
     std::thread::sleep(after);
     let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .expect("kill");
     assert!(killed.success());
@@ -141,6 +151,32 @@ pub(crate) fn stdlib_equipment() -> (shovel::routine::Cell, shovel::routine::Too
         .and_then(|n| shovel::check::equipment::read_tool(&n, &mut diags));
     assert!(diags.is_empty(), "{diags:?}");
     (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+}
+
+/// The official Python reader's linear read of a recording without a summary (one cut short):
+/// its JSON report (`counts` per topic, `messages`, `stopped`), or `None` when the peer is
+/// skipped as for [`python_reads_recording`].
+pub(crate) fn python_streams_recording(path: &Path) -> Option<serde_json::Value> {
+    let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
+        assert!(
+            std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
+            "SHOVEL_REQUIRE_PEERS is set but SHOVEL_PYTHON is not"
+        );
+        eprintln!("skipped the Python mcap reader: set SHOVEL_PYTHON to a python with `mcap` (.ci/run does)");
+        return None;
+    };
+    let out = std::process::Command::new(python)
+        .arg(repo().join("tests/peer/read_recording.py"))
+        .arg(path)
+        .arg("--stream")
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "python reader: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(serde_json::from_slice(&out.stdout).expect("the reader's JSON report"))
 }
 
 /// The official Python `mcap` reader (`tests/peer/read_recording.py`, installed by `.ci/run`)
