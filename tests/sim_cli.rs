@@ -141,7 +141,27 @@ fn controller_and_terrain_name_stdlib_items_or_overrides() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let line = &json_lines(&out)[0];
     assert_eq!(line["controller"], "impedance_paper");
-    assert_eq!(line["terrain"], "gravel");
+    // An override is reported as written, so that it cannot pass for the item it derives from.
+    assert_eq!(line["terrain"], "gravel { density: 1900 kg/m^3 }");
+
+    let out = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        "raic_pds",
+        "--controller",
+        "impedance_paper {\n  limits: { force: 80 N, torque: 10 N*m } }",
+        "--terrain",
+        "gravel",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    assert!(
+        table.contains(
+            "terrain `gravel` · controller `impedance_paper { limits: { force: 80 N, torque: 10 N*m } }`"
+        ),
+        "the table's heading names the override, blanks collapsed:\n{table}"
+    );
 
     // A flag that does not resolve is a mistake on the command line: exit 2.
     let out = shovel(&["sim", ABLATION, "--routine", "raic_pds", "--terrain", "gravle"]);

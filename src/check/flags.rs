@@ -68,7 +68,17 @@ pub fn terrain(
     flag: &str,
     text: &str,
 ) -> Result<Terrain, Vec<Diagnostic>> {
-    item(ws, module, flag, text, ItemKind::Terrain, read_terrain)
+    let mut terrain = item(ws, module, flag, text, ItemKind::Terrain, read_terrain)?;
+    terrain.name = named_as_written(terrain.name, text);
+    Ok(terrain)
+}
+
+/// The name results report for an item given on the command line: its own name when the flag
+/// names it, else the text as written (blanks collapsed), so that a run on
+/// `gravel { density: 1900 kg/m^3 }` never reports itself as a run on `gravel`.
+fn named_as_written(name: String, text: &str) -> String {
+    let written = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if written == name { name } else { written }
 }
 
 /// `--controller TEXT`.
@@ -77,14 +87,16 @@ pub fn controller(
     module: Option<ModuleId>,
     text: &str,
 ) -> Result<Controller, Vec<Diagnostic>> {
-    item(
+    let mut controller = item(
         ws,
         module,
         "--controller",
         text,
         ItemKind::Controller,
         read_controller,
-    )
+    )?;
+    controller.name = named_as_written(controller.name, text);
+    Ok(controller)
 }
 
 /// `--controller TEXT` as its checked value tree (a sweep merges it into every setting).
@@ -114,6 +126,10 @@ mod tests {
         let heavier =
             terrain(&mut ws, None, "--terrain", "gravel { density: 1900 kg/m^3 }").expect("an override");
         assert_eq!(plain.name, "gravel");
+        assert_eq!(
+            heavier.name, "gravel { density: 1900 kg/m^3 }",
+            "the override is in the name"
+        );
         assert_eq!(heavier.material.density, 1900.0);
         assert_ne!(plain.material.density, heavier.material.density);
         assert!(ws.diagnostics.is_empty());
