@@ -97,6 +97,46 @@ fn a_seed_repeats_exactly_and_different_seeds_give_different_trials() {
     );
 }
 
+/// Trials run on all cores, yet the lines come in trial order and each is the line that trial
+/// gives alone (`--trials 1 --seed S + k`): which core ran it changes nothing.
+#[test]
+fn trials_run_in_parallel_are_reported_in_order_and_equal_to_each_alone() {
+    let batch = shovel(&[
+        "sim",
+        ABLATION,
+        "--routine",
+        "raic_pds",
+        "--terrain",
+        "gravel",
+        "--trials",
+        "5",
+        "--seed",
+        "10",
+        "--json",
+    ]);
+    assert_eq!(batch.status.code(), Some(0), "{}", text(&batch.stderr));
+    let lines: Vec<&str> = std::str::from_utf8(&batch.stdout)
+        .expect("utf-8")
+        .lines()
+        .collect();
+    assert_eq!(lines.len(), 5);
+    for (k, line) in lines.iter().enumerate() {
+        let seed = (10 + k).to_string();
+        let alone = shovel(&[
+            "sim",
+            ABLATION,
+            "--routine",
+            "raic_pds",
+            "--terrain",
+            "gravel",
+            "--seed",
+            &seed,
+            "--json",
+        ]);
+        assert_eq!(text(&alone.stdout).trim_end(), *line, "trial {k} (seed {seed})");
+    }
+}
+
 #[test]
 fn the_table_reports_mean_and_sd_over_trials() {
     let out = shovel(&[

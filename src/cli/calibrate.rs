@@ -75,7 +75,7 @@ pub(super) fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("calibration-{name}")));
-    let bar = Bar(progress_bar(0));
+    let bar = Bar(progress_bar(0, "trials"));
     let file_text = file.display().to_string();
     let result = calibrate::run(
         &mut ws,

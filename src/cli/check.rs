@@ -1,9 +1,11 @@
-//! `shovel check PATH... [--format text|json]`: parse, check and preflight every routine.
+//! `shovel check PATH... [--format text|json]`: parse, check and preflight every routine (in
+//! parallel, with a progress bar when standard error is a terminal).
 
 use super::Output;
 use super::args::{CheckArgs, CheckFormat};
 use super::failure::{Code, Failure, Outcome};
 use super::render::{render_text, to_json};
+use super::progress::progress_bar;
 use super::stdio;
 use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
@@ -36,10 +38,16 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     }
     // Compile and preflight every routine that checked, in parallel (the checker's workspace is
     // single-threaded; routines are plain data).
+    let bar = progress_bar(routines.len() as u64, "routines preflighted");
     let refusals: Vec<Diagnostic> = routines
         .par_iter()
-        .filter_map(|routine| pipeline::compile_and_preflight(routine, &HOME).err())
+        .filter_map(|routine| {
+            let refused = pipeline::compile_and_preflight(routine, &HOME).err();
+            bar.inc(1);
+            refused
+        })
         .collect();
+    bar.finish_and_clear();
     ws.diagnostics.extend(refusals);
     let taken = std::mem::take(&mut ws.diagnostics);
     let diagnostics = sorted(&ws, taken);

@@ -3,7 +3,8 @@
 //! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial. A P-stop
 //! is a result (exit 0), and so is a joint the simulated safety system stops; a guard trip or an
 //! unreachable pose in simulation is a user error (exit 1);
-//! Ctrl-C stops the trial, finalises the recording and exits 130.
+//! Ctrl-C stops the trial, finalises the recording and exits 130. Trials run on every core and
+//! are reported in trial order; each is the same whichever core ran it (its seed decides).
 
 use super::args::SimArgs;
 use super::failure::{Code, Failure, Outcome};
@@ -15,6 +16,7 @@ use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
 use crate::run::simulate::{Pace, simulate_trial};
+use rayon::prelude::*;
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
@@ -48,59 +50,84 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
     let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
     let mut failure: Option<Failure> = None;
     let mut unsettled: Vec<f64> = Vec::new();
-    for k in 0..u64::from(request.trials) {
-        let seed = request.seed.wrapping_add(k);
-        let record = if k == 0 { recorder.as_mut() } else { None };
-        let pace = if request.realtime {
-            Pace::Realtime
-        } else {
-            Pace::Fast
-        };
-        let trial = match simulate_trial(routine, &planned, &terrain, seed, pace, record, &interrupt) {
-            Ok(trial) => trial,
-            Err(err) => {
-                failure = Some(Failure::user(err.to_string()));
-                break;
-            }
-        };
-        if request.json {
-            let printed = match serde_json::to_string(&trial.metrics) {
-                Ok(line) => stdio::println(line),
-                Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),
+    let pace = if request.realtime {
+        Pace::Realtime
+    } else {
+        Pace::Fast
+    };
+    // Trials run on every core, a batch of one per core at a time (one at a time when paced at
+    // the robot's rate); results are taken in trial order, so output is as from one core.
+    let batch = match pace {
+        Pace::Realtime => 1,
+        Pace::Fast => rayon::current_num_threads().max(1) as u64,
+    };
+    let total = u64::from(request.trials);
+    let mut first = 0;
+    'batches: while first < total {
+        let last = (first + batch).min(total);
+        // Trial 0, and only it, is recorded.
+        let mut record = if first == 0 { recorder.as_mut() } else { None };
+        let jobs: Vec<(u64, Option<&mut Recorder>)> = (first..last).map(|k| (k, record.take())).collect();
+        let results: Vec<_> = jobs
+            .into_par_iter()
+            .map(|(k, record)| {
+                let seed = request.seed.wrapping_add(k);
+                (
+                    k,
+                    seed,
+                    simulate_trial(routine, &planned, &terrain, seed, pace, record, &interrupt),
+                )
+            })
+            .collect();
+        first = last;
+        for (k, seed, result) in results {
+            let trial = match result {
+                Ok(trial) => trial,
+                Err(err) => {
+                    failure = Some(Failure::user(err.to_string()));
+                    break 'batches;
+                }
             };
-            // The reader has gone (or the line cannot be made): the trials left would print
-            // into nothing; the recording is finished below as on any early end.
-            if let Err(stop) = printed {
-                failure = Some(stop);
-                break;
+            if request.json {
+                let printed = match serde_json::to_string(&trial.metrics) {
+                    Ok(line) => stdio::println(line),
+                    Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),
+                };
+                // The reader has gone (or the line cannot be made): the trials left would print
+                // into nothing; the recording is finished below as on any early end.
+                if let Err(stop) = printed {
+                    failure = Some(stop);
+                    break 'batches;
+                }
             }
-        }
-        match &trial.outcome.ending {
-            Ending::SettleTimeout => {
-                let target = planned
-                    .trajectory()
-                    .samples
-                    .last()
-                    .map_or(trial.outcome.final_pose, |s| s.pose);
-                let offset = (trial.outcome.final_pose.translation.vector - target.translation.vector).norm();
-                unsettled.push(offset);
+            match &trial.outcome.ending {
+                Ending::SettleTimeout => {
+                    let target = planned
+                        .trajectory()
+                        .samples
+                        .last()
+                        .map_or(trial.outcome.final_pose, |s| s.pose);
+                    let offset =
+                        (trial.outcome.final_pose.translation.vector - target.translation.vector).norm();
+                    unsettled.push(offset);
+                }
+                Ending::Guard { .. } | Ending::Failed { .. } => {
+                    failure = Some(Failure::user(format!(
+                        "trial {k} (seed {seed}): {}",
+                        describe(&trial.outcome.ending)
+                    )));
+                }
+                Ending::Interrupted { .. } => {
+                    failure = Some(Failure::interrupted(
+                        "the simulated arm was stopped; the recording is complete",
+                    ));
+                }
+                _ => {}
             }
-            Ending::Guard { .. } | Ending::Failed { .. } => {
-                failure = Some(Failure::user(format!(
-                    "trial {k} (seed {seed}): {}",
-                    describe(&trial.outcome.ending)
-                )));
+            trials.push(trial.metrics);
+            if failure.is_some() {
+                break 'batches;
             }
-            Ending::Interrupted { .. } => {
-                failure = Some(Failure::interrupted(
-                    "the simulated arm was stopped; the recording is complete",
-                ));
-            }
-            _ => {}
-        }
-        trials.push(trial.metrics);
-        if failure.is_some() {
-            break;
         }
     }
     if let Some(recorder) = recorder

@@ -54,7 +54,7 @@ fn run_sweep(args: &SweepArgs, output: Output) -> Outcome {
     let mut manifest = manifest(args, file, &sweep, plan.len(), shard);
 
     let todo = plan.jobs(shard).count();
-    let bar = progress_bar(todo as u64);
+    let bar = progress_bar(todo as u64, "trials");
     let on_done = || bar.inc(1);
     let done = runner::run(
         &sweep.prepared,
