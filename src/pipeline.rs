@@ -27,28 +27,61 @@ pub struct CheckedFile {
 
 /// Every `.dig` file under `paths` (directories recursively, sorted, so output is stable).
 pub fn collect_scripts(paths: &[PathBuf]) -> std::io::Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
+    Ok(collect(paths, &["dig"])?
+        .into_iter()
+        .flat_map(|found| found.files)
+        .collect())
+}
+
+/// A path given on the command line and the files it stands for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Found {
+    pub given: PathBuf,
+    /// The file itself, or the directory's files with one of the extensions asked for.
+    pub files: Vec<PathBuf>,
+}
+
+impl Found {
+    /// A directory with nothing to check in it: a typo'd or wrong path, which must not pass
+    /// as "checked, no errors".
+    pub fn is_empty_dir(&self) -> bool {
+        self.files.is_empty()
+    }
+}
+
+/// The files each path stands for: a file named explicitly is itself whatever its extension (a
+/// missing one is an error); a directory is searched recursively for files ending in one of
+/// `extensions`, sorted, so output is stable.
+pub fn collect(paths: &[PathBuf], extensions: &[&str]) -> std::io::Result<Vec<Found>> {
+    let mut out = Vec::with_capacity(paths.len());
     for path in paths {
+        let mut files = Vec::new();
         if path.is_dir() {
-            collect_dir(path, &mut out)?;
+            collect_dir(path, extensions, &mut files)?;
         } else {
-            // A file named explicitly is checked whatever its extension; a missing one errors.
             std::fs::metadata(path)?;
-            out.push(path.clone());
+            files.push(path.clone());
         }
+        out.push(Found {
+            given: path.clone(),
+            files,
+        });
     }
     Ok(out)
 }
 
-fn collect_dir(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+fn collect_dir(dir: &Path, extensions: &[&str], out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)?
         .map(|e| e.map(|e| e.path()))
         .collect::<Result<_, _>>()?;
     entries.sort();
     for entry in entries {
         if entry.is_dir() {
-            collect_dir(&entry, out)?;
-        } else if entry.extension().is_some_and(|e| e == "dig") {
+            collect_dir(&entry, extensions, out)?;
+        } else if entry
+            .extension()
+            .is_some_and(|e| extensions.iter().any(|x| e == *x))
+        {
             out.push(entry);
         }
     }

@@ -80,6 +80,12 @@ enum Binding {
 }
 
 impl Module {
+    /// No item at all (whitespace and comments only, or nothing): not an error, but never what
+    /// was meant, so `shovel check` warns.
+    pub fn is_empty(&self) -> bool {
+        self.definitions.is_empty() && self.lets.is_empty() && self.uses.is_empty()
+    }
+
     pub fn definition(&self, name: &str) -> Option<&Definition> {
         self.by_name.get(name).map(|&i| &self.definitions[i])
     }

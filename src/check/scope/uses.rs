@@ -8,10 +8,34 @@ use crate::diag::{Diagnostic, suggest};
 use crate::parse::ast;
 use crate::primitive::Script;
 use crate::source::{FileId, Span};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 impl Workspace {
+    /// Checks a primitive script given on its own (`shovel check rake.rhai`) exactly as a `use`
+    /// loads it: compiled in the sandbox, `params` and `offset` found with their arities, and
+    /// `params` run and its units read. `offset` is not called: its answers depend on the values
+    /// a routine gives the parameters, so they are checked when a routine using it compiles.
+    /// A script also `use`d in the same run is loaded, and any problem reported, once. Returns
+    /// whether it loaded.
+    pub fn check_primitive_path(&mut self, path: &Path) -> std::io::Result<bool> {
+        let file = self.sources.load(path)?;
+        if let Some((_, loaded)) = self.primitives.iter().find(|(f, _)| *f == file) {
+            return Ok(loaded.is_some());
+        }
+        let source = self.sources.get(file);
+        let loaded = match Script::load(file, &source.name, &source.text) {
+            Ok(script) => Some(Arc::new(script)),
+            Err(err) => {
+                self.diagnostics.push(err.to_diagnostic());
+                None
+            }
+        };
+        let ok = loaded.is_some();
+        self.primitives.push((file, loaded));
+        Ok(ok)
+    }
+
     pub(super) fn add_use(&mut self, module: ModuleId, item: &ast::Use) {
         match &item.target {
             ast::UseTarget::Path(path)
