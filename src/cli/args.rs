@@ -1,14 +1,21 @@
 //! The command line: subcommand and flag names are a contract that scripts and CI
-//! depend on.
+//! depend on. Every argument carries its help text and every subcommand its examples, since the
+//! same definition also makes the shell completions and the man pages (`shovel completions`,
+//! `shovel man`); the examples are real commands on the repository's own files.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
+/// `shovel --version`: the package version and the commit it was built from (`unknown` outside
+/// a git checkout; see `build.rs`), so a bug report names the exact build.
+pub const LONG_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("SHOVEL_COMMIT"), ")");
+
 #[derive(Debug, Parser)]
 #[command(
     name = "shovel",
-    version,
-    about = "Write, check, simulate and run robotic excavation routines"
+    version = LONG_VERSION,
+    about = "Write, check, simulate and run robotic excavation routines",
+    after_help = examples::TOP
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -18,8 +25,10 @@ pub struct Cli {
     pub color: ColorChoice,
 }
 
+/// When diagnostics are coloured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ColorChoice {
+    /// When standard error is a terminal.
     Auto,
     Always,
     Never,
@@ -27,44 +36,66 @@ pub enum ColorChoice {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Parse and check files (directories recursively) and preflight every routine.
+    /// Parse and check files (directories recursively) and preflight every routine; a `.rhai`
+    /// file is checked as a user primitive.
+    #[command(after_help = examples::CHECK)]
     Check(CheckArgs),
     /// Compile a routine to its sampled trajectory (one row per 2 ms period).
+    #[command(after_help = examples::PLAN)]
     Plan(PlanArgs),
     /// Run a routine in the built-in simulator and print its metrics.
+    #[command(after_help = examples::SIM)]
     Sim(SimArgs),
     /// Run a routine on a UR5e over RTDE (preflight first; refuses on failure).
+    #[command(after_help = examples::RUN)]
     Run(RunArgs),
     /// A virtual UR5e on loopback: RTDE, script and dashboard ports, backed by the simulator.
+    #[command(after_help = examples::EMULATE)]
     Emulate(EmulateArgs),
     /// Sweep a routine's parameters over values × terrains × trials, in parallel: a CSV row per
     /// trial and a Fig. 4-style SVG (`shovel sweep merge DIR...` combines shards).
+    #[command(after_help = examples::SWEEP)]
     Sweep(SweepArgs),
     /// Fit simulator parameters (fields of terrains, or of items terrains use) to measured
     /// outcomes: a script's `calibration` item, searched with CMA-ES, resumable.
+    #[command(after_help = examples::CALIBRATE)]
     Calibrate(CalibrateArgs),
     /// Draw a routine's side and top views (a `.dig` file) or a recorded run's traces (MCAP).
+    #[command(after_help = examples::PLOT)]
     Plot(PlotArgs),
     /// Run the `test` items of scripts (files, or directories recursively) in the simulator.
+    #[command(after_help = examples::TEST)]
     Test(TestArgs),
+    /// Print a shell completion script to standard output.
+    #[command(after_help = examples::COMPLETIONS)]
+    Completions(CompletionsArgs),
+    /// Write the man pages (`shovel.1`, `shovel-SUBCOMMAND.1`) into a directory; the
+    /// repository's copies are in docs/man/.
+    #[command(after_help = examples::MAN)]
+    Man(ManArgs),
 }
 
 /// `shovel check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
+    /// `.dig` scripts and `.rhai` primitives to check; a directory is searched recursively for
+    /// both, and one that holds neither is an error.
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
-    #[arg(long, value_enum, default_value_t = CheckFormat::Text)]
-    pub format: CheckFormat,
+    /// Diagnostics as text on standard error, or one JSON document on standard output.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
 }
 
 /// `shovel plan`.
 #[derive(Debug, clap::Args)]
 pub struct PlanArgs {
+    /// The `.dig` script.
     pub file: PathBuf,
     /// The routine to compile (may be omitted when the file has one).
     #[arg(long)]
     pub routine: Option<String>,
+    /// One CSV row per sample, or the same rows as one JSON array.
     #[arg(long, value_enum, default_value_t = PlanFormat::Csv)]
     pub format: PlanFormat,
     /// Write here instead of standard output.
@@ -75,6 +106,7 @@ pub struct PlanArgs {
 /// `shovel sim`.
 #[derive(Debug, clap::Args)]
 pub struct SimArgs {
+    /// The `.dig` script.
     pub file: PathBuf,
     /// The routine to run (may be omitted when the file has one).
     #[arg(long)]
@@ -89,13 +121,17 @@ pub struct SimArgs {
     /// Number of trials; trial k uses seed S + k.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub trials: u32,
+    /// The seed of trial 0, which draws the terrain's roughness and force chains.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Record trial 0 to this MCAP file.
     #[arg(long, value_name = "OUT.mcap")]
     pub record: Option<PathBuf>,
-    /// One JSON object per trial per line instead of the table.
-    #[arg(long)]
+    /// A table of mean ± sd over the trials, or one JSON object per trial per line.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// The same as `--format json` (the older spelling, kept for scripts).
+    #[arg(long, hide = true, conflicts_with = "format")]
     pub json: bool,
     /// Pace the simulation at the robot's rate (2 ms of wall-clock time per tick).
     #[arg(long)]
@@ -105,6 +141,7 @@ pub struct SimArgs {
 /// `shovel run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
+    /// The `.dig` script.
     pub file: PathBuf,
     /// The robot controller's host name or address (or a `shovel emulate` address).
     #[arg(long, value_name = "HOST")]
@@ -118,8 +155,11 @@ pub struct RunArgs {
     /// Record the approach's descent and the routine to this MCAP file.
     #[arg(long, value_name = "OUT.mcap")]
     pub record: Option<PathBuf>,
-    /// The metrics as one JSON line instead of the table.
-    #[arg(long)]
+    /// The metrics as a table, or as one JSON line.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// The same as `--format json` (the older spelling, kept for scripts).
+    #[arg(long, hide = true, conflicts_with = "format")]
     pub json: bool,
 }
 
@@ -133,6 +173,7 @@ pub struct EmulateArgs {
     /// The terrain in the emulated box: a stdlib terrain or an override.
     #[arg(long, default_value = "pebbles")]
     pub terrain: String,
+    /// Seeds the emulated terrain's roughness and force chains.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }
@@ -154,13 +195,35 @@ pub struct PlotArgs {
 /// `shovel test`.
 #[derive(Debug, clap::Args)]
 pub struct TestArgs {
+    /// `.dig` scripts with `test` items; a directory is searched recursively, and one that
+    /// holds no `.dig` file is an error.
     #[arg(required = true)]
     pub paths: Vec<PathBuf>,
     /// Also write the results as JUnit XML (for CI systems).
     #[arg(long, value_name = "OUT.xml")]
     pub junit: Option<PathBuf>,
+    /// One block per test, or one JSON document with every test and expectation.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
 }
 
+/// `shovel completions`.
+#[derive(Debug, clap::Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+/// `shovel man`.
+#[derive(Debug, clap::Args)]
+pub struct ManArgs {
+    /// The directory to write the pages into (created if missing; pages there are replaced).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+}
+
+/// `shovel sweep`.
 #[derive(Debug, clap::Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
@@ -188,6 +251,7 @@ pub struct SweepArgs {
     /// Trials per setting and terrain; trial k uses seed S + k.
     #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..))]
     pub trials: u32,
+    /// The seed S of trial 0 of every setting and terrain.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Where results.csv, sweep.json and volume.svg go (default `sweep-ROUTINE`, or
@@ -199,6 +263,7 @@ pub struct SweepArgs {
     pub shard: Option<crate::sweep::jobs::Shard>,
 }
 
+/// `shovel calibrate`.
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
     /// The script with the `calibration` item.
@@ -231,11 +296,14 @@ pub struct CalibrateArgs {
     pub trials: Option<u32>,
 }
 
+/// `shovel sweep merge`.
 #[derive(Debug, Subcommand)]
 pub enum SweepCommand {
     /// Combine the shards of one sweep into one results file and figure; refuses shards of
     /// different sweeps and missing or duplicated shards or jobs.
+    #[command(after_help = examples::SWEEP_MERGE)]
     Merge {
+        /// The shards' output directories (`sweep --shard K/N --out DIR`).
         #[arg(required = true, value_name = "DIR")]
         dirs: Vec<PathBuf>,
         /// Where the merged sweep goes (default `sweep-ROUTINE`).
@@ -244,14 +312,109 @@ pub enum SweepCommand {
     },
 }
 
+/// How a subcommand prints its results (`check`, `sim`, `run`, `test`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum CheckFormat {
+pub enum Format {
+    /// For people: diagnostics, tables, test blocks.
     Text,
+    /// For programs: the JSON of docs/data.md.
     Json,
 }
 
+/// How `shovel plan` writes the trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlanFormat {
+    /// A header and one row per sample.
     Csv,
+    /// One array of objects.
     Json,
+}
+
+impl SimArgs {
+    /// The output format, `--json` being `--format json`.
+    pub fn format(&self) -> Format {
+        if self.json { Format::Json } else { self.format }
+    }
+}
+
+impl RunArgs {
+    /// The output format, `--json` being `--format json`.
+    pub fn format(&self) -> Format {
+        if self.json { Format::Json } else { self.format }
+    }
+}
+
+/// The examples at the end of each `--help` and man page: commands on the repository's own
+/// files, so each can be tried from a checkout (a test parses every one and finds its files).
+pub mod examples {
+    pub const TOP: &str = "\
+Examples:
+  shovel check scripts/ stdlib/
+  shovel sim scripts/tutorial/01_first_scoop.dig --terrain gravel --trials 6
+  shovel test scripts/
+  shovel completions bash > shovel.bash";
+
+    pub const CHECK: &str = "\
+Examples:
+  shovel check scripts/ stdlib/
+  shovel check --format json scripts/tutorial/01_first_scoop.dig
+  shovel check scripts/tutorial/rake.rhai";
+
+    pub const PLAN: &str = "\
+Examples:
+  shovel plan scripts/tutorial/01_first_scoop.dig > plan.csv
+  shovel plan scripts/paper/obstacles.dig --routine rock_run --format json -o plan.json";
+
+    pub const SIM: &str = "\
+Examples:
+  shovel sim scripts/paper/ablation.dig --routine raic_primitives --terrain gravel --trials 12
+  shovel sim scripts/tutorial/01_first_scoop.dig --format json --record run.mcap
+  shovel sim scripts/paper/obstacles.dig --routine rock_run --terrain rock_in_soil --controller impedance_paper";
+
+    pub const RUN: &str = "\
+Examples:
+  shovel run scripts/paper/ablation.dig --routine raic_pds --robot 127.0.0.1 --record run.mcap
+  shovel run scripts/tutorial/01_first_scoop.dig --robot 192.168.1.10 --config stdlib/robot.toml --format json";
+
+    pub const EMULATE: &str = "\
+Examples:
+  shovel emulate
+  shovel emulate --bind 127.0.0.2 --terrain gravel --seed 3";
+
+    pub const SWEEP: &str = "\
+Examples:
+  shovel sweep scripts/paper/primitives.dig --routine swivel_amplitude_low --baseline pds --set 'swivel.amplitude=pi/16 rad,pi/8 rad' --terrain pebbles,gravel
+  shovel sweep scripts/paper/primitives.dig --routine dive_low --baseline pds --set 'dive.curve=0.33,0.66,1.0' --shard 1/2 --out dive-1-of-2";
+
+    pub const SWEEP_MERGE: &str = "\
+Examples:
+  shovel sweep merge dive-1-of-2 dive-2-of-2 --out dive";
+
+    pub const CALIBRATE: &str = "\
+Examples:
+  shovel calibrate scripts/paper/calibration.dig
+  shovel calibrate scripts/paper/calibration.dig --out calibration-paper --resume";
+
+    pub const PLOT: &str = "\
+Examples:
+  shovel plot scripts/tutorial/01_first_scoop.dig -o first_scoop.svg
+  shovel plot scripts/paper/primitives.dig --routine swivel_amplitude_high -o swivel.svg
+  shovel plot run.mcap -o run.svg";
+
+    pub const TEST: &str = "\
+Examples:
+  shovel test scripts/
+  shovel test scripts/ --junit target/script-tests.xml
+  shovel test --format json scripts/tutorial/01_first_scoop.dig";
+
+    pub const COMPLETIONS: &str = "\
+Examples:
+  shovel completions bash > ~/.local/share/bash-completion/completions/shovel
+  shovel completions zsh > ~/.zfunc/_shovel
+  shovel completions fish > ~/.config/fish/completions/shovel.fish";
+
+    pub const MAN: &str = "\
+Examples:
+  shovel man docs/man
+  shovel man target/man && man target/man/shovel-sim.1";
 }

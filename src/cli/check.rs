@@ -1,7 +1,11 @@
 //! `shovel check PATH... [--format text|json]`: parse, check and preflight every routine.
+//! A `.rhai` file is checked as a user primitive, as a `use` would load it (see
+//! [`Workspace::check_primitive_path`]); a directory stands for every `.dig` and `.rhai` file
+//! under it. A check that checked nothing must not pass: a directory with neither is an error
+//! (exit 1, like a missing file), and a script with no items is warned about.
 
 use super::Output;
-use super::args::{CheckArgs, CheckFormat};
+use super::args::{CheckArgs, Format};
 use super::failure::{Code, Failure, Outcome};
 use super::render::{render_text, to_json};
 use super::stdio;
@@ -9,20 +13,38 @@ use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
 use crate::pipeline;
 use crate::robot::preflight::HOME;
+use crate::source::Span;
 use rayon::prelude::*;
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// The extensions a directory is searched for.
+const EXTENSIONS: [&str; 2] = ["dig", "rhai"];
 
 pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     let paths = &args.paths;
-    let files = pipeline::collect_scripts(paths)
+    let found = pipeline::collect(paths, &EXTENSIONS)
         .map_err(|err| Failure::user(format!("cannot read {}: {err}", describe(paths))))?;
+    let mut io_errors: Vec<String> = found
+        .iter()
+        .filter(|f| f.is_empty_dir())
+        .map(|f| format!("no .dig or .rhai file under `{}`", f.given.display()))
+        .collect();
+    let files: Vec<PathBuf> = found.into_iter().flat_map(|f| f.files).collect();
     let mut ws = Workspace::new();
     let mut routine_count = 0;
     let mut test_count = 0;
-    let mut io_errors = Vec::new();
+    let mut primitive_count = 0;
     let mut routines = Vec::new();
     for path in &files {
+        if is_primitive(path) {
+            match ws.check_primitive_path(path) {
+                Ok(_) => primitive_count += 1,
+                Err(err) => io_errors.push(format!("cannot read `{}`: {err}", path.display())),
+            }
+            continue;
+        }
+        let errors_before = ws.diagnostics.len();
         let checked = match pipeline::check_file(&mut ws, path) {
             Ok(checked) => checked,
             Err(err) => {
@@ -30,6 +52,15 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
                 continue;
             }
         };
+        let module = &ws.modules[checked.module];
+        if module.is_empty() && ws.diagnostics.len() == errors_before {
+            let file = module.file;
+            ws.diagnostics.push(
+                Diagnostic::warning(Span::new(file, 0..0), "empty: no items")
+                    .with_label("nothing but whitespace and comments")
+                    .with_hint("a script defines items, e.g. `routine NAME { … }`; is this the file meant?"),
+            );
+        }
         routine_count += crate::check::routine_names(&ws, checked.module).len();
         test_count += ws.modules[checked.module].names_of(ItemKind::Test).count();
         routines.extend(checked.routines);
@@ -49,26 +80,28 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         .filter(|d| d.severity == Severity::Warning)
         .count();
     match args.format {
-        CheckFormat::Text => {
+        Format::Text => {
             stdio::eprint(render_text(&ws.sources, &diagnostics, output.color));
             for err in &io_errors {
                 stdio::eprintln(format!("error: {err}"));
             }
             stdio::eprintln(format!(
-                "checked {} file{}, {routine_count} routine{}, {test_count} test{}: {errors} error{}, {warnings} warning{}",
+                "checked {} file{}, {routine_count} routine{}, {test_count} test{}, {primitive_count} primitive{}: {errors} error{}, {warnings} warning{}",
                 files.len(),
                 plural(files.len()),
                 plural(routine_count),
                 plural(test_count),
+                plural(primitive_count),
                 plural(errors),
                 plural(warnings)
             ));
         }
-        CheckFormat::Json => {
+        Format::Json => {
             let report = json!({
                 "files": files.len(),
                 "routines": routine_count,
                 "tests": test_count,
+                "primitives": primitive_count,
                 "errors": errors,
                 "warnings": warnings,
                 "diagnostics": diagnostics.iter().map(|d| to_json(&ws.sources, d)).collect::<Vec<_>>(),
@@ -93,6 +126,11 @@ pub(super) fn sorted(ws: &Workspace, mut diagnostics: Vec<Diagnostic>) -> Vec<Di
     });
     diagnostics.dedup();
     diagnostics
+}
+
+/// A user primitive rather than a script: by extension, as `use "….rhai"` decides.
+fn is_primitive(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "rhai")
 }
 
 fn plural(n: usize) -> &'static str {

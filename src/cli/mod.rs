@@ -4,10 +4,12 @@
 pub mod args;
 mod calibrate;
 mod check;
+mod completions;
 mod emulate;
 pub mod failure;
 mod interrupt;
 mod load;
+pub mod man;
 mod outputs;
 mod plan;
 mod plot;
@@ -50,6 +52,8 @@ pub fn run(cli: Cli) -> i32 {
         Command::Calibrate(args) => calibrate::run(args, output),
         Command::Plot(args) => plot::run(args, output),
         Command::Test(args) => test::run(args, output),
+        Command::Completions(args) => completions::run(args),
+        Command::Man(args) => man::run(args),
     };
     match outcome {
         Ok(()) => 0,

@@ -1,11 +1,11 @@
-//! `shovel run FILE --robot HOST [--routine R] [--config FILE] [--record OUT.mcap] [--json]`:
+//! `shovel run FILE --robot HOST [--routine R] [--config FILE] [--record OUT.mcap] [--format text|json]`:
 //! the routine on a UR5e (or `shovel emulate`) over RTDE. Exit codes: 0 when the
 //! routine ran to its end; 1 when the script, the settings or preflight refuse it (nothing
 //! moved); 3 for anything the robot or the link ended — a P-stop, an E-stop, a lost link, a
 //! refused command — after stopping the arm as far as the link allows; 130 on Ctrl-C, after
 //! stopping the arm and finalising the recording.
 
-use super::args::RunArgs;
+use super::args::{Format, RunArgs};
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
 use super::{interrupt, load, outputs, table};
@@ -79,7 +79,7 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
 
 /// Prints the metrics and says how the routine ended.
 fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
-    let printed = if request.json {
+    let printed = if request.format() == Format::Json {
         match serde_json::to_string(&trial.metrics) {
             Ok(line) => stdio::println(line),
             Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),

@@ -1,11 +1,12 @@
 //! `shovel sim FILE [--routine R] [--terrain T] [--controller C] [--trials N] [--seed S]
-//! [--record OUT.mcap] [--json]`: preflight as in `check`, then N trials on the
-//! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial. A P-stop
+//! [--record OUT.mcap] [--format text|json]`: preflight as in `check`, then N trials on the
+//! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial
+//! (`--format json`, or its older spelling `--json`). A P-stop
 //! is a result (exit 0), and so is a joint the simulated safety system stops; a guard trip or an
 //! unreachable pose in simulation is a user error (exit 1);
 //! Ctrl-C stops the trial, finalises the recording and exits 130.
 
-use super::args::SimArgs;
+use super::args::{Format, SimArgs};
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
 use super::{interrupt, load, outputs, table};
@@ -45,6 +46,7 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
         }
         None => None,
     };
+    let json = request.format() == Format::Json;
     let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
     let mut failure: Option<Failure> = None;
     let mut unsettled: Vec<f64> = Vec::new();
@@ -63,7 +65,7 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
                 break;
             }
         };
-        if request.json {
+        if json {
             let printed = match serde_json::to_string(&trial.metrics) {
                 Ok(line) => stdio::println(line),
                 Err(err) => Err(Failure::user(format!("cannot encode the metrics: {err}"))),
@@ -121,7 +123,7 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
             worst * 1000.0
         ));
     }
-    if !request.json && !trials.is_empty() {
+    if !json && !trials.is_empty() {
         let printed = stdio::print(table::metrics(&trials, &format!("from seed {}", request.seed)));
         // A trial's own failure says more than a closed output.
         failure = failure.or(printed.err());

@@ -1,10 +1,10 @@
-//! `shovel test PATH... [--junit OUT.xml]`: check every file (directories
+//! `shovel test PATH... [--junit OUT.xml] [--format text|json]`: check every file (directories
 //! recursively), run every `test` item in the simulator — tests and their trials in parallel — and
-//! print one block per test with each expectation and what was measured. Exit 1 when a file does
-//! not check, a test fails, or no test was found (a CI job that runs nothing should not pass);
-//! 130 on Ctrl-C.
+//! print one block per test with each expectation and what was measured, or one JSON document.
+//! Exit 1 when a file does not check, a test fails, a directory holds no `.dig` file, or no test
+//! was found (a CI job that runs nothing should not pass); 130 on Ctrl-C.
 
-use super::args::TestArgs;
+use super::args::{Format, TestArgs};
 use super::failure::{Code, Failure, Outcome};
 use super::render::render_text;
 use super::{Output, interrupt};
@@ -16,13 +16,28 @@ use crate::script_test::junit::{self, Reported};
 use crate::script_test::run::{Problem, TestRun, run_all};
 use crate::script_test::{TestSpec, Verdict};
 use crate::source::SourceMap;
+use serde_json::json;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
     let started = Instant::now();
-    let files = pipeline::collect_scripts(&args.paths)
+    let found = pipeline::collect(&args.paths, &["dig"])
         .map_err(|err| Failure::user(format!("cannot read the paths given: {err}")))?;
+    // A directory with no script is a wrong path, refused before anything runs: the paths that
+    // do hold scripts would otherwise pass for the whole.
+    let empty: Vec<String> = found
+        .iter()
+        .filter(|f| f.is_empty_dir())
+        .map(|f| format!("`{}`", f.given.display()))
+        .collect();
+    if !empty.is_empty() {
+        return Err(Failure::user(format!(
+            "no .dig file under {}; no test was run",
+            empty.join(", ")
+        )));
+    }
+    let files: Vec<_> = found.into_iter().flat_map(|f| f.files).collect();
     let mut ws = Workspace::new();
     let mut tests: Vec<(String, TestSpec)> = Vec::new();
     for path in &files {
@@ -56,20 +71,38 @@ pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
         .zip(&runs)
         .map(|((file, spec), run)| report(&ws.sources, file, spec, run))
         .collect();
-    for r in &reported {
-        stdio::print(block(r))?;
-    }
     let failed = reported.iter().filter(|r| !r.passed).count();
     let trials: usize = reported.iter().map(|r| r.trials).sum();
-    let plural = |n: usize| if n == 1 { "" } else { "s" };
-    stdio::println(format!(
-        "{} passed, {failed} failed ({} test{}, {trials} trial{}) in {:.1} s",
-        reported.len() - failed,
-        reported.len(),
-        plural(reported.len()),
-        plural(trials),
-        started.elapsed().as_secs_f64()
-    ))?;
+    match args.format {
+        Format::Text => {
+            for r in &reported {
+                stdio::print(block(r))?;
+            }
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
+            stdio::println(format!(
+                "{} passed, {failed} failed ({} test{}, {trials} trial{}) in {:.1} s",
+                reported.len() - failed,
+                reported.len(),
+                plural(reported.len()),
+                plural(trials),
+                started.elapsed().as_secs_f64()
+            ))?;
+        }
+        Format::Json => {
+            let tests: Vec<serde_json::Value> = reported
+                .iter()
+                .zip(&runs)
+                .map(|(r, run)| to_json(r, run))
+                .collect();
+            stdio::println(json!({
+                "passed": reported.len() - failed,
+                "failed": failed,
+                "trials": trials,
+                "elapsed_s": started.elapsed().as_secs_f64(),
+                "tests": tests,
+            }))?;
+        }
+    }
     let mut failure = (failed > 0).then(|| Failure::printed(Code::User));
     if let Some(out) = &args.junit {
         let written = junit::report(&reported)
@@ -127,6 +160,31 @@ fn report(sources: &SourceMap, file: &str, spec: &TestSpec, run: &TestRun) -> Re
         trials: run.trials.len(),
         elapsed: run.elapsed,
     }
+}
+
+/// One test in `--format json` (docs/data.md).
+fn to_json(r: &Reported, run: &TestRun) -> serde_json::Value {
+    let expectations: Vec<serde_json::Value> = run
+        .verdicts
+        .iter()
+        .map(|v| {
+            json!({
+                "expectation": v.expectation.describe(),
+                "measured": (!v.measured.is_nan()).then(|| v.expectation.metric.show(v.measured)),
+                "holds": v.holds,
+            })
+        })
+        .collect();
+    json!({
+        "file": r.file,
+        "name": r.name,
+        "location": r.location,
+        "passed": r.passed,
+        "summary": r.summary,
+        "trials": r.trials,
+        "elapsed_s": r.elapsed.as_secs_f64(),
+        "expectations": expectations,
+    })
 }
 
 fn measured(v: &Verdict) -> String {
