@@ -246,8 +246,10 @@ fn a_reader_that_closes_early_ends_each_subcommand_quietly_with_141() {
     let sweep_out = support::temp("cli", "closed-pipe-sweep");
     let recording_arg = recording.display().to_string();
     let sweep_arg = sweep_out.display().to_string();
-    let commands: [Vec<&str>; 5] = [
+    let commands: [Vec<&str>; 7] = [
         vec!["check", "--format", "json", "tests/fixtures/check/ranges.dig"],
+        vec!["completions", "bash"],
+        vec!["test", "--format", "json", "tests/fixtures/test/outcomes.dig"],
         vec!["plan", "scripts/tutorial/01_first_scoop.dig"],
         vec![
             "sim",
@@ -345,4 +347,370 @@ fn an_output_over_an_input_is_refused_and_the_input_kept() {
         std::fs::read(&tests).expect("read"),
         std::fs::read(support::repo().join("tests/fixtures/test/outcomes.dig")).expect("read")
     );
+}
+
+/// `shovel completions SHELL` prints a script for each shell clap_complete knows, naming the
+/// subcommands (nested ones too); nothing on standard error.
+#[test]
+fn completions_print_a_script_for_each_shell() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let run = Run::new(&["completions", shell]);
+        assert_eq!(run.code(), 0, "{shell}: {}", run.stderr());
+        assert!(run.stderr().is_empty(), "{shell}: {}", run.stderr());
+        let script = run.stdout();
+        for word in ["shovel", "check", "sweep", "merge", "--format"] {
+            assert!(script.contains(word), "{shell}: no `{word}` in the script");
+        }
+    }
+    let run = Run::new(&["completions", "tcsh"]);
+    assert_eq!(run.code(), 2, "an unknown shell is a usage error");
+}
+
+/// Every page `shovel man` writes — one per subcommand, nested `sweep merge` included — is
+/// checked in under docs/man/ byte for byte, and nothing else is there: a changed flag or help
+/// text without regenerated pages (`cargo run -- man docs/man`) fails here.
+#[test]
+fn man_pages_in_docs_are_the_generated_ones_one_per_subcommand() {
+    let pages = shovel::cli::man::pages().expect("the pages render");
+    let written = support::temp("cli", "man");
+    let out = written.display().to_string();
+    let run = Run::new(&["man", &out]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+
+    let names = |dir: &std::path::Path| {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .expect("a directory")
+            .map(|e| e.expect("an entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let mut expected: Vec<String> = pages.iter().map(|(name, _)| name.clone()).collect();
+    expected.sort();
+    let checked_in = support::repo().join("docs/man");
+    assert_eq!(
+        names(&checked_in),
+        expected,
+        "docs/man/ holds exactly the generated pages"
+    );
+    assert_eq!(
+        names(&written),
+        expected,
+        "`shovel man DIR` writes the same pages"
+    );
+    for (name, text) in &pages {
+        let in_docs = std::fs::read(checked_in.join(name)).expect("read a page");
+        assert!(
+            in_docs == *text,
+            "docs/man/{name} is stale: regenerate with `cargo run -- man docs/man`"
+        );
+        assert_eq!(&std::fs::read(written.join(name)).expect("read a page"), text);
+    }
+
+    fn subcommand_pages(cmd: &clap::Command, prefix: &str, out: &mut Vec<String>) {
+        for sub in cmd
+            .get_subcommands()
+            .filter(|s| !s.is_hide_set() && s.get_name() != "help")
+        {
+            let name = format!("{prefix}-{}", sub.get_name());
+            out.push(format!("{name}.1"));
+            subcommand_pages(sub, &name, out);
+        }
+    }
+    let mut wanted = vec!["shovel.1".to_owned()];
+    subcommand_pages(&cli_command(), "shovel", &mut wanted);
+    assert!(wanted.contains(&"shovel-sweep-merge.1".to_owned()));
+    for page in &wanted {
+        assert!(expected.contains(page), "no man page {page}");
+    }
+}
+
+fn cli_command() -> clap::Command {
+    <shovel::cli::args::Cli as clap::CommandFactory>::command()
+}
+
+/// Every positional and flag of every subcommand says what it is for (the text `--help`, the
+/// man pages and the completions show); only clap's own `--help` and `--version` are exempt.
+/// Every subcommand has its one-line description and examples.
+#[test]
+fn every_argument_and_subcommand_is_described() {
+    fn walk(cmd: &clap::Command, path: &str, missing: &mut Vec<String>) {
+        for arg in cmd.get_arguments() {
+            let id = arg.get_id().as_str();
+            if id == "help" || id == "version" {
+                continue;
+            }
+            if arg.get_help().is_none() && arg.get_long_help().is_none() {
+                missing.push(format!("{path} {id}: no help"));
+            }
+        }
+        if cmd.get_about().is_none() {
+            missing.push(format!("{path}: no about"));
+        }
+        if cmd.get_after_help().is_none() && cmd.get_after_long_help().is_none() {
+            missing.push(format!("{path}: no examples"));
+        }
+        for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
+            walk(sub, &format!("{path} {}", sub.get_name()), missing);
+        }
+    }
+    let mut missing = Vec::new();
+    walk(&cli_command(), "shovel", &mut missing);
+    assert!(missing.is_empty(), "{missing:#?}");
+}
+
+/// The examples at the end of `--help` are commands that parse, and every repository file they
+/// name exists: they can be tried from a checkout as written.
+#[test]
+fn help_examples_parse_and_name_files_that_exist() {
+    /// Words as a shell splits them (single quotes only), up to a redirection or `&&`.
+    fn words(line: &str) -> Vec<String> {
+        let mut words = Vec::new();
+        let mut word = String::new();
+        let mut quoted = false;
+        for c in line.chars() {
+            match c {
+                '\'' => quoted = !quoted,
+                ' ' if !quoted => {
+                    if !word.is_empty() {
+                        words.push(std::mem::take(&mut word));
+                    }
+                }
+                _ => word.push(c),
+            }
+        }
+        words.push(word);
+        let end = words.iter().position(|w| w == ">" || w == "&&");
+        words.truncate(end.unwrap_or(words.len()));
+        words
+    }
+    fn walk(cmd: &clap::Command, examples: &mut Vec<String>) {
+        if let Some(text) = cmd.get_after_help() {
+            examples.extend(
+                text.to_string()
+                    .lines()
+                    .filter_map(|l| l.strip_prefix("  "))
+                    .map(str::to_owned),
+            );
+        }
+        for sub in cmd.get_subcommands() {
+            walk(sub, examples);
+        }
+    }
+    let mut examples = Vec::new();
+    walk(&cli_command(), &mut examples);
+    assert!(examples.len() > 20, "{examples:?}");
+    for example in &examples {
+        let words = words(example);
+        assert_eq!(words[0], "shovel", "{example}");
+        if let Err(err) = cli_command().try_get_matches_from(&words) {
+            panic!("`{example}` does not parse: {err}");
+        }
+        for word in &words {
+            if ["scripts/", "stdlib/", "tests/"]
+                .iter()
+                .any(|d| word.starts_with(d))
+            {
+                assert!(support::repo().join(word).exists(), "`{example}`: no {word}");
+            }
+        }
+    }
+}
+
+/// `--version` names the package version and the commit it was built from (or `unknown`
+/// outside a git checkout).
+#[test]
+fn version_names_the_package_version_and_the_commit() {
+    let run = Run::new(&["--version"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let line = run.stdout();
+    let want = format!("shovel {} (commit ", env!("CARGO_PKG_VERSION"));
+    assert!(line.starts_with(&want), "{line}");
+    assert!(line.trim_end().ends_with(')'), "{line}");
+}
+
+/// `--format json` is the flag for machine output in every subcommand that prints results;
+/// `sim --json` and `run --json` stay as its older spelling and give the same bytes, and
+/// saying both ways at once is a usage error.
+#[test]
+fn format_json_and_json_are_the_same_output() {
+    let script = "scripts/tutorial/01_first_scoop.dig";
+    let spelled = Run::new(&["sim", script, "--trials", "2", "--format", "json"]);
+    let old = Run::new(&["sim", script, "--trials", "2", "--json"]);
+    assert_eq!(spelled.code(), 0, "{}", spelled.stderr());
+    assert_eq!(old.code(), 0, "{}", old.stderr());
+    assert_eq!(spelled.stdout(), old.stdout());
+    assert_eq!(spelled.stdout().lines().count(), 2);
+    for line in spelled.stdout().lines() {
+        let metrics: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        assert_eq!(metrics["routine"], "first_scoop");
+    }
+    assert_eq!(Run::new(&["sim", script, "--json", "--format", "text"]).code(), 2);
+
+    use clap::Parser;
+    use shovel::cli::args::{Cli, Command as Sub, Format};
+    for args in [
+        &["shovel", "run", script, "--robot", "h", "--json"][..],
+        &["shovel", "run", script, "--robot", "h", "--format", "json"],
+    ] {
+        match Cli::try_parse_from(args).expect("parses").command {
+            Sub::Run(run) => assert_eq!(run.format(), Format::Json),
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+/// `test --format json` is one document: every test with its expectations and what was
+/// measured, and the counts; the exit code is the text output's.
+#[test]
+fn test_format_json_reports_every_test_and_expectation() {
+    let run = Run::new(&["test", "--format", "json", "tests/fixtures/test/outcomes.dig"]);
+    let text = Run::new(&["test", "tests/fixtures/test/outcomes.dig"]);
+    assert_eq!(run.code(), text.code());
+    let report: serde_json::Value = serde_json::from_str(&run.stdout()).expect("one JSON document");
+    let tests = report["tests"].as_array().expect("tests");
+    let passed = report["passed"].as_u64().expect("passed");
+    let failed = report["failed"].as_u64().expect("failed");
+    assert_eq!(passed + failed, tests.len() as u64);
+    assert_eq!(text.stdout().matches("PASS ").count() as u64, passed);
+    assert_eq!(text.stdout().matches("FAIL ").count() as u64, failed);
+    for test in tests {
+        assert!(test["name"].as_str().is_some(), "{test}");
+        assert!(
+            test["location"]
+                .as_str()
+                .is_some_and(|l| l.starts_with("tests/fixtures/test/outcomes.dig:")),
+            "{test}"
+        );
+        for e in test["expectations"].as_array().expect("expectations") {
+            assert!(
+                e["expectation"].as_str().is_some() && e["holds"].as_bool().is_some(),
+                "{e}"
+            );
+        }
+    }
+}
+
+/// A directory with no script in it — a typo, the wrong folder — is not "checked, 0 errors":
+/// `check` and `test` say so and exit 1 (the class of a missing file), also when another path
+/// given does hold scripts.
+#[test]
+fn a_directory_without_scripts_is_an_error_for_check_and_test() {
+    let dir = support::temp("cli", "no-scripts");
+    std::fs::create_dir_all(dir.join("nested")).expect("temp dir");
+    std::fs::write(dir.join("notes.txt"), "routine x {}").expect("write");
+    let empty = dir.display().to_string();
+    let good = "scripts/tutorial/01_first_scoop.dig";
+    for args in [vec!["check", &empty], vec!["check", good, &empty]] {
+        let run = Run::new(&args);
+        assert_eq!(run.code(), 1, "{args:?}: {}", run.stderr());
+        assert!(
+            run.stderr()
+                .contains(&format!("no .dig or .rhai file under `{empty}`")),
+            "{args:?}: {}",
+            run.stderr()
+        );
+    }
+    let run = Run::new(&["check", "--format", "json", good, &empty]);
+    assert_eq!(run.code(), 1);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout()).expect("JSON");
+    assert_eq!(report["errors"], 1, "{report}");
+    assert!(
+        report["io_errors"][0]
+            .as_str()
+            .is_some_and(|e| e.contains("no .dig")),
+        "{report}"
+    );
+    for args in [vec!["test", &empty], vec!["test", good, &empty]] {
+        let run = Run::new(&args);
+        assert_eq!(run.code(), 1, "{args:?}: {}", run.stderr());
+        assert!(
+            run.stderr().contains(&format!("no .dig file under `{empty}`")),
+            "{args:?}: {}",
+            run.stderr()
+        );
+        assert!(!run.stdout().contains("PASS"), "nothing runs: {}", run.stdout());
+    }
+}
+
+/// A script with nothing in it (empty, or whitespace and comments) checks, with a warning that
+/// names it: exit 0.
+#[test]
+fn an_empty_script_is_checked_with_a_warning_naming_it() {
+    let blank = support::temp("cli", "blank.dig");
+    std::fs::write(&blank, "// nothing written yet\n\n   \n").expect("write");
+    let zero = support::temp("cli", "zero.dig");
+    std::fs::write(&zero, "").expect("write");
+    for file in [&blank, &zero] {
+        let path = file.display().to_string();
+        let run = Run::new(&["check", "--color", "never", &path]);
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+        assert!(run.stderr().contains("empty: no items"), "{}", run.stderr());
+        assert!(run.stderr().contains(&format!("{path}:1:1")), "{}", run.stderr());
+        assert!(run.stderr().contains("0 errors, 1 warning"), "{}", run.stderr());
+    }
+}
+
+/// A `.rhai` file given to `check` is checked as a user primitive — compiled in the sandbox,
+/// its `params` and `offset` found, `params`' units read — not parsed as a `.dig` script;
+/// its errors name file:line:col with the line. Directories include their `.rhai` files.
+#[test]
+fn check_of_a_rhai_file_checks_it_as_a_primitive() {
+    let run = Run::new(&["check", "--color", "never", "scripts/tutorial/rake.rhai"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(run.stderr().contains("1 primitive: 0 errors"), "{}", run.stderr());
+
+    let run = Run::new(&[
+        "check",
+        "--color",
+        "never",
+        "tests/fixtures/primitives/bad_unit.rhai",
+    ]);
+    assert_eq!(run.code(), 1, "{}", run.stderr());
+    assert!(
+        run.stderr()
+            .contains("tests/fixtures/primitives/bad_unit.rhai:3:8"),
+        "{}",
+        run.stderr()
+    );
+    assert!(run.stderr().contains(r#"#{ depth: "cms" }"#), "{}", run.stderr());
+    assert!(run.stderr().contains("did you mean `cm`"), "{}", run.stderr());
+
+    let careless = support::temp("cli", "careless.rhai");
+    std::fs::write(
+        &careless,
+        "fn params() { #{ amplitude: \"m\" } }\nfn offset(t, phase) {\n  #{ z: t }\n}\n",
+    )
+    .expect("write");
+    let path = careless.display().to_string();
+    let run = Run::new(&["check", "--color", "never", "--format", "json", &path]);
+    assert_eq!(run.code(), 1, "{}", run.stderr());
+    let report: serde_json::Value = serde_json::from_str(&run.stdout()).expect("JSON");
+    let d = &report["diagnostics"][0];
+    assert_eq!(d["file"], path.as_str(), "{report}");
+    assert_eq!(
+        (d["line"].as_u64(), d["column"].as_u64()),
+        (Some(2), Some(4)),
+        "{report}"
+    );
+    assert!(
+        d["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("`offset` takes 3 parameters")),
+        "{report}"
+    );
+    assert_eq!(report["primitives"], 1);
+
+    let syntax = support::temp("cli", "syntax.rhai");
+    std::fs::write(&syntax, "fn params() {\n  #{ amplitude: \"m\" \n}\n").expect("write");
+    let path = syntax.display().to_string();
+    let run = Run::new(&["check", "--color", "never", &path]);
+    assert_eq!(run.code(), 1, "{}", run.stderr());
+    assert!(run.stderr().contains(&format!("{path}:")), "{}", run.stderr());
+    assert!(run.stderr().contains("cannot be compiled"), "{}", run.stderr());
+
+    // The stdlib's primitives are checked with the rest of stdlib/.
+    let run = Run::new(&["check", "stdlib/"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(run.stderr().contains("3 primitives"), "{}", run.stderr());
 }
