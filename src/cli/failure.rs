@@ -3,12 +3,29 @@
 //!
 //! | code | meaning |
 //! |---|---|
-//! | 0 | done (a simulated P-stop is a result) |
-//! | 1 | the files are wrong or the run failed: a script or settings file that does not check, preflight refused, a test failed, a file could not be read or written, a simulated trial ended on the guard or an unreachable pose (a joint driven past a limit is a simulated P-stop: a result) |
+//! | 0 | done (a simulated P-stop is a result; a script with no items is only a warning) |
+//! | 1 | the files are wrong or the run failed: a script, primitive or settings file that does not check, preflight refused, a test failed, a file could not be read or written, a directory given to `check` or `test` that holds no script (as a missing file would be: a run that checks nothing must not pass), a simulated trial ended on the guard or an unreachable pose (a joint driven past a limit is a simulated P-stop: a result) |
 //! | 2 | the command line is wrong: clap's own errors, a malformed flag, or a flag naming or writing something that does not resolve or check (`--routine`, `--terrain`, `--controller`, `--set`, `--baseline`, `--calibration`); an output (`-o`, `--record`, `--junit`) that names a file the run reads |
 //! | 3 | the robot or its link ended the run (P-stop, E-stop, lost link, refused command), or the virtual UR5e could not start |
 //! | 130 | interrupted (Ctrl-C, SIGTERM), after stopping the arm and finalising the recording |
 //! | 141 | standard output closed before everything was written (`… \| head`): ended quietly |
+//!
+//! The codes each subcommand can end with (2 for clap's errors everywhere):
+//!
+//! | subcommand | codes |
+//! |---|---|
+//! | `check` | 0, 1, 2, 141 |
+//! | `plan` | 0, 1, 2, 141 |
+//! | `sim` | 0, 1, 2, 130, 141 |
+//! | `run` | 0, 1, 2, 3, 130, 141 |
+//! | `emulate` | 2, 3 (otherwise it serves until killed) |
+//! | `sweep` | 0, 1, 2, 130, 141 |
+//! | `sweep merge` | 0, 1, 2, 141 |
+//! | `calibrate` | 0, 1, 2, 130, 141 |
+//! | `plot` | 0, 1, 2 |
+//! | `test` | 0, 1, 2, 130, 141 |
+//! | `completions` | 0, 2, 141 |
+//! | `man` | 0, 1, 2 |
 
 use super::Output;
 use super::render::render_text;

@@ -1,7 +1,7 @@
-//! Standard output and error at the edge. A reader that goes away early (`shovel sim … --json |
-//! head -1`) ends the subcommand quietly with status 141 — 128 + SIGPIPE, what `cat` gives — after
-//! the work in flight is wound up (a recording is finished as on any other early end); it is never
-//! a panic. A standard error nobody reads loses the message and nothing else.
+//! Standard output and error at the edge. A reader that goes away early (`shovel sim … --format
+//! json | head -1`) ends the subcommand quietly with status 141 — 128 + SIGPIPE, what `cat` gives —
+//! after the work in flight is wound up (a recording is finished as on any other early end); it is
+//! never a panic. A standard error nobody reads loses the message and nothing else.
 
 use super::failure::{Failure, Outcome};
 use std::fmt::Display;

@@ -5,7 +5,7 @@ use super::Outcome;
 use crate::routine::Routine;
 use serde::Serialize;
 
-/// One trial, as a `sim --json` line.
+/// One trial, as a `sim --format json` line.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrialMetrics {
     pub routine: String,
