@@ -4,10 +4,12 @@
 pub mod args;
 mod calibrate;
 mod check;
+mod completions;
 mod emulate;
 pub mod failure;
 mod interrupt;
 mod load;
+pub mod man;
 mod outputs;
 mod plan;
 mod plot;
@@ -52,6 +54,8 @@ pub fn run(cli: Cli) -> i32 {
         Command::Plot(args) => plot::run(args, output),
         Command::Test(args) => test::run(args, output),
         Command::Record(args) => record::run(args),
+        Command::Completions(args) => completions::run(args),
+        Command::Man(args) => man::run(args),
     };
     match outcome {
         Ok(()) => 0,
