@@ -243,6 +243,23 @@ fn hostile_scripts_are_refused_at_their_line() {
     assert_refused("eval.rhai", 5, "'eval' is disabled");
 }
 
+/// A script every call of which ends but takes thousands of steps is not an endless loop: the
+/// routine's total budget stops it, and the message says it is bounded but too heavy.
+#[test]
+fn a_bounded_but_heavy_script_is_stopped_by_the_routine_budget_and_told_so() {
+    let (file, line, diag) = failure("heavy_loop.rhai");
+    assert!(file.ends_with("heavy_loop.rhai"), "{file}");
+    assert_eq!(line, 5, "at `fn offset`: {}", diag.message);
+    assert!(
+        diag.message.contains("budget of 50000000 operations"),
+        "{}",
+        diag.message
+    );
+    let hint = diag.hints.join(" ");
+    assert!(hint.contains("bounded, but too heavy"), "{hint}");
+    assert!(!hint.contains("does not end"), "not called endless: {hint}");
+}
+
 /// Scripts that throw, return the wrong shape or a non-finite number are compile errors at the
 /// script's line, labelled with the routine.
 #[test]

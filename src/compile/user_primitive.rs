@@ -6,7 +6,7 @@
 //! error at the script's line.
 
 use super::modifier::{Modifier, ModifierContext, Offset};
-use crate::primitive::sandbox::engine;
+use crate::primitive::sandbox::{LIMITS, budget_spent, engine, with_budget};
 use crate::primitive::script::OFFSET_FN;
 use crate::primitive::{PrimitiveError, UserPrimitive};
 use crate::trajectory::{DT, Phase};
@@ -65,17 +65,19 @@ impl UserPrimitive {
             Dynamic::from_map(map)
         };
         let (penetrate, drag) = (phase_map(Phase::Penetrate), phase_map(Phase::Drag));
-        let mut scope = Scope::new();
-        let mut offsets = Vec::with_capacity(k2 + 1);
-        for k in 0..=k2 {
-            let t = k as f64 * DT;
-            let is_penetrate = k < k1 || k1 == k2;
-            let (phase, phase_name) = if is_penetrate {
-                (&penetrate, "penetrate")
-            } else {
-                (&drag, "drag")
-            };
-            let returned = engine()
+        let budget = LIMITS.routine_operations;
+        let (offsets, _spent) = with_budget(budget, || {
+            let mut scope = Scope::new();
+            let mut offsets = Vec::with_capacity(k2 + 1);
+            for k in 0..=k2 {
+                let t = k as f64 * DT;
+                let is_penetrate = k < k1 || k1 == k2;
+                let (phase, phase_name) = if is_penetrate {
+                    (&penetrate, "penetrate")
+                } else {
+                    (&drag, "drag")
+                };
+                let returned = engine()
                 .call_fn_with_options::<Dynamic>(
                     CallFnOptions::new().eval_ast(false).rewind_scope(true),
                     &mut scope,
@@ -86,27 +88,40 @@ impl UserPrimitive {
                 .map_err(|err| {
                     let mut e = source.eval_error(&self.name, OFFSET_FN, &err);
                     e.message = format!("{} (at t = {t:.3} s, {phase_name})", e.message);
+                    if budget_spent(&err) {
+                        e.message = format!(
+                            "`offset` used up the routine's budget of {budget} operations by sample {k} of {} (at t = {t:.3} s, {phase_name})",
+                            k2 + 1
+                        );
+                        e.label = "too heavy to ask every 2 ms".into();
+                        e.hint = Some(
+                            "every call ended: the script is bounded, but too heavy to run once per sample — do less per call (a loop of thousands of steps is too much), or precompute what does not depend on `t`"
+                                .into(),
+                        );
+                    }
                     e
                 })?;
-            let offset = read_offset(returned).map_err(|message| {
-                let mut e = source.error_in(
-                    &self.name,
-                    source.function_span(OFFSET_FN),
-                    format!("{message} (at t = {t:.3} s, {phase_name})"),
-                );
-                e.label = "returns this".into();
-                e.hint = Some(
-                    "`offset` returns a map of finite numbers with keys among yaw, pitch, roll \
+                let offset = read_offset(returned).map_err(|message| {
+                    let mut e = source.error_in(
+                        &self.name,
+                        source.function_span(OFFSET_FN),
+                        format!("{message} (at t = {t:.3} s, {phase_name})"),
+                    );
+                    e.label = "returns this".into();
+                    e.hint = Some(
+                        "`offset` returns a map of finite numbers with keys among yaw, pitch, roll \
                      (rad) and x, y, z (m, scoop frame), e.g. `#{ yaw: 0.1, z: 0.0 }`"
-                        .into(),
-                );
-                e
-            })?;
-            offsets.push(offset);
-        }
+                            .into(),
+                    );
+                    e
+                })?;
+                offsets.push(offset);
+            }
+            Ok::<_, Box<PrimitiveError>>(offsets)
+        });
         Ok(Tabulated {
             name: self.name.clone(),
-            offsets,
+            offsets: offsets?,
         })
     }
 }

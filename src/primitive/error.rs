@@ -149,7 +149,8 @@ fn sandbox_hint(error: &EvalAltResult) -> Option<String> {
     match error {
         EvalAltResult::ErrorTooManyOperations(_) => Some(format!(
             "a primitive is asked once per 2 ms sample, and one call may take at most {} \
-             operations; look for a loop that does not end",
+             operations: look for a loop that does not end, or one that ends but is too long to \
+             run every sample",
             limits.operations
         )),
         EvalAltResult::ErrorStackOverflow(_) => Some(format!(

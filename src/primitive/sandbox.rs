@@ -11,11 +11,17 @@ use rhai::{Engine, INT};
 use std::sync::OnceLock;
 
 /// Bounds every script runs under. One call of a primitive (one sample) may take at most
-/// [`Limits::operations`] rhai operations; the others bound what a call may build.
+/// [`Limits::operations`] rhai operations, and all the calls one routine makes of one primitive
+/// together at most [`Limits::routine_operations`] (see [`with_budget`]); the others bound what
+/// a call may build.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
     /// Operations per call (a loop iteration is a few): about 10 ms in a release build.
     pub operations: u64,
+    /// Operations of all the calls one routine makes of one primitive (one per 2 ms sample of
+    /// penetrate and drag): a few seconds in a release build, so that a script every call of
+    /// which ends, but slowly, cannot stall `check` for minutes.
+    pub routine_operations: u64,
     /// Nested function calls (recursion depth).
     pub call_depth: usize,
     /// Nesting of expressions at the top level and inside functions (parser bound).
@@ -34,6 +40,7 @@ pub struct Limits {
 /// The limits of [`engine`].
 pub const LIMITS: Limits = Limits {
     operations: 250_000,
+    routine_operations: 50_000_000,
     call_depth: 32,
     expression_depth: 64,
     function_expression_depth: 32,
@@ -63,6 +70,7 @@ pub fn build(limits: &Limits) -> Engine {
     engine.disable_symbol("import");
     engine.on_print(|_| {});
     engine.on_debug(|_, _, _| {});
+    engine.on_progress(budget::progress);
     engine
         .set_max_operations(limits.operations)
         .set_max_call_levels(limits.call_depth)
@@ -79,6 +87,79 @@ pub fn build(limits: &Limits) -> Engine {
     engine.set_fail_on_invalid_map_property(true);
     register_lenient_math(&mut engine);
     engine
+}
+
+pub use budget::{budget_spent, with_budget};
+
+/// The total budget of [`Limits::routine_operations`]: rhai counts operations per call, so the
+/// calls made under [`with_budget`] add theirs up in a counter of the calling thread (routines
+/// compile on rayon's threads, each on one), and the engine's progress hook stops the call that
+/// goes over. Outside [`with_budget`] no total applies.
+mod budget {
+    use rhai::Dynamic;
+    use std::cell::Cell;
+
+    /// The token a call stopped for the total budget ends with (`ErrorTerminated`).
+    const SPENT: &str = "shovel: the routine's operation budget is spent";
+
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Counter {
+        /// 0: no budget applies.
+        limit: u64,
+        /// Operations of the calls that have ended.
+        ended: u64,
+        /// The running call's count as last reported.
+        current: u64,
+    }
+
+    thread_local! {
+        static COUNTER: Cell<Counter> = const { Cell::new(Counter { limit: 0, ended: 0, current: 0 }) };
+    }
+
+    /// The engine's progress hook: `operations` is the running call's count so far; a count
+    /// lower than the last one means a new call has started.
+    pub(super) fn progress(operations: u64) -> Option<Dynamic> {
+        COUNTER.with(|cell| {
+            let mut counter = cell.get();
+            if counter.limit == 0 {
+                return None;
+            }
+            if operations < counter.current {
+                counter.ended += counter.current;
+            }
+            counter.current = operations;
+            cell.set(counter);
+            (counter.ended + operations > counter.limit).then(|| Dynamic::from(SPENT))
+        })
+    }
+
+    /// Whether `error` (or the error it wraps) is a call stopped because the budget was spent.
+    pub fn budget_spent(error: &rhai::EvalAltResult) -> bool {
+        let mut inner = error;
+        while let rhai::EvalAltResult::ErrorInFunctionCall(_, _, nested, _) = inner {
+            inner = nested;
+        }
+        matches!(inner, rhai::EvalAltResult::ErrorTerminated(token, _)
+            if token.clone().into_immutable_string().is_ok_and(|t| t == SPENT))
+    }
+
+    /// Runs `work` (which calls primitives on this thread) with at most `limit` operations in
+    /// all; hands back its result and the operations it spent.
+    pub fn with_budget<T>(limit: u64, work: impl FnOnce() -> T) -> (T, u64) {
+        let saved = COUNTER.with(|cell| {
+            cell.replace(Counter {
+                limit,
+                ended: 0,
+                current: 0,
+            })
+        });
+        let result = work();
+        let spent = COUNTER.with(|cell| {
+            let counter = cell.replace(saved);
+            counter.ended + counter.current
+        });
+        (result, spent)
+    }
 }
 
 /// Integer overloads of the float math functions, so a researcher can write `sin(1)` or
@@ -156,6 +237,37 @@ mod tests {
         assert!(undefined.to_string().contains("amplitdue"), "{undefined}");
         let property = eval("let p = #{ amplitude: 1.0 }; p.amplitdue").unwrap_err();
         assert!(property.contains("amplitdue"), "{property}");
+    }
+
+    /// Calls made under a budget add their operations up, and the call that goes over is
+    /// stopped with the budget's own error; the same calls without a budget all run.
+    #[test]
+    fn a_budget_bounds_the_operations_of_all_calls_together() {
+        let ast = engine()
+            .compile("fn work() { let s = 0; for i in 0..100 { s += i; } s }")
+            .expect("compiles");
+        let call = || engine().call_fn::<rhai::INT>(&mut rhai::Scope::new(), &ast, "work", ());
+        let (one, spent) = with_budget(u64::MAX / 2, call);
+        assert_eq!(one.ok(), Some(4950));
+        assert!(spent > 100, "a call of 100 iterations counted {spent} operations");
+        let per_call = spent;
+        let (results, _) = with_budget(per_call * 5 + per_call / 2, || {
+            (0..10).map(|_| call()).collect::<Vec<_>>()
+        });
+        let ran = results.iter().take_while(|r| r.is_ok()).count();
+        assert_eq!(ran, 5, "five calls fit in 5.5 calls' worth of operations");
+        let stopped = results[5].as_ref().expect_err("the sixth goes over");
+        assert!(budget_spent(stopped), "{stopped}");
+        assert!(
+            results
+                .iter()
+                .all(|r| r.as_ref().err().is_none_or(|e| budget_spent(e)))
+        );
+        let unbounded: Vec<_> = (0..10).map(|_| call()).collect();
+        assert!(
+            unbounded.iter().all(Result::is_ok),
+            "no budget outside `with_budget`"
+        );
     }
 
     #[test]
