@@ -95,9 +95,11 @@ impl SourceMap {
         FileId(self.files.len() as u32 - 1)
     }
 
-    /// Reads a script from disk.
+    /// Reads a script from disk. Text that is not UTF-8 is an `InvalidData` error that says
+    /// where: the line, the column and the line as it reads.
     pub fn load(&mut self, path: &Path) -> std::io::Result<FileId> {
-        let text = std::fs::read_to_string(path)?;
+        let bytes = std::fs::read(path)?;
+        let text = String::from_utf8(bytes).map_err(|err| not_utf8(err.as_bytes(), err.utf8_error()))?;
         let dir = path.parent().map(Path::to_path_buf);
         Ok(self.add(path.display().to_string(), dir, text))
     }
@@ -137,5 +139,46 @@ mod tests {
         assert_eq!(file.line_col(3), (2, 1));
         // 'ç' is two bytes: the byte after "çd " is column 4.
         assert_eq!(file.line_col(7), (2, 4));
+    }
+}
+
+/// Where a file stops being UTF-8: `line 3, column 7 (byte 0xff): `let x = �`` — a column
+/// counted in characters of the valid text before it.
+fn not_utf8(bytes: &[u8], error: std::str::Utf8Error) -> std::io::Error {
+    let at = error.valid_up_to();
+    let valid = String::from_utf8_lossy(&bytes[..at]);
+    let line = valid.matches('\n').count() + 1;
+    let line_start = valid.rfind('\n').map_or(0, |i| i + 1);
+    let column = valid[line_start..].chars().count() + 1;
+    let line_end = bytes[at..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |i| at + i);
+    let excerpt = String::from_utf8_lossy(&bytes[line_start..line_end]);
+    std::io::Error::new(
+        std::io::ErrorKind::InvalidData,
+        format!(
+            "not UTF-8 text: line {line}, column {column} (byte 0x{:02x}): `{}`; save the file as UTF-8",
+            bytes[at],
+            excerpt.trim_end()
+        ),
+    )
+}
+
+#[cfg(test)]
+mod utf8_tests {
+    use super::*;
+
+    /// A Latin-1 `°` on line 2 is reported at its line and column, with the line.
+    #[test]
+    fn text_that_is_not_utf8_is_refused_at_its_line_and_column() {
+        let path = std::env::temp_dir().join(format!("shovel-latin1-{}.dig", std::process::id()));
+        std::fs::write(&path, b"// ok\nlet angle = 30\xb0\n").expect("write");
+        let err = SourceMap::default().load(&path).expect_err("not UTF-8");
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(err.kind(), std::io::ErrorKind::InvalidData);
+        let text = err.to_string();
+        assert!(text.contains("line 2, column 15 (byte 0xb0)"), "{text}");
+        assert!(text.contains("`let angle = 30\u{fffd}`"), "{text}");
     }
 }

@@ -137,6 +137,30 @@ fn trials_run_in_parallel_are_reported_in_order_and_equal_to_each_alone() {
     }
 }
 
+/// A full scoop's weight sags the compliant tool past the 2 mm settle check (m·g/K ≈ 2.6 mm for
+/// the tutorial's 126 cm³ of pebbles on 750 N/m): the trial ends `settle_timeout`, and that alone
+/// is no cause for a warning.
+#[test]
+fn a_full_scoop_that_sags_by_its_weight_is_not_warned_about() {
+    let out = shovel(&[
+        "sim",
+        "scripts/tutorial/01_first_scoop.dig",
+        "--trials",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    for line in json_lines(&out) {
+        assert_eq!(line["ending"], "settle_timeout", "{line}");
+        assert!(line["volume_cm3"].as_f64().is_some_and(|v| v > 100.0), "{line}");
+    }
+    assert!(
+        !text(&out.stderr).contains("did not settle"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
 #[test]
 fn the_table_reports_mean_and_sd_over_trials() {
     let out = shovel(&[

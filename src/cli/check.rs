@@ -25,13 +25,22 @@ const EXTENSIONS: [&str; 2] = ["dig", "rhai"];
 
 pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     let paths = &args.paths;
-    let found = pipeline::collect(paths, &EXTENSIONS)
-        .map_err(|err| Failure::user(format!("cannot read {}: {err}", describe(paths))))?;
-    let mut io_errors: Vec<String> = found
-        .iter()
-        .filter(|f| f.is_empty_dir())
-        .map(|f| format!("no .dig or .rhai file under `{}`", f.given.display()))
-        .collect();
+    // Each path on its own: a missing one is reported with the others' results (and in the
+    // JSON report), not instead of them.
+    let mut io_errors = Vec::new();
+    let mut found = Vec::with_capacity(paths.len());
+    for path in paths {
+        match pipeline::collect(std::slice::from_ref(path), &EXTENSIONS) {
+            Ok(mut collected) => found.append(&mut collected),
+            Err(err) => io_errors.push(format!("cannot read `{}`: {err}", path.display())),
+        }
+    }
+    io_errors.extend(
+        found
+            .iter()
+            .filter(|f| f.is_empty_dir())
+            .map(|f| format!("no .dig or .rhai file under `{}`", f.given.display())),
+    );
     let files: Vec<PathBuf> = found.into_iter().flat_map(|f| f.files).collect();
     let mut ws = Workspace::new();
     let mut routine_count = 0;
@@ -143,12 +152,4 @@ fn is_primitive(path: &Path) -> bool {
 
 fn plural(n: usize) -> &'static str {
     if n == 1 { "" } else { "s" }
-}
-
-fn describe(paths: &[PathBuf]) -> String {
-    paths
-        .iter()
-        .map(|p| format!("`{}`", p.display()))
-        .collect::<Vec<_>>()
-        .join(", ")
 }

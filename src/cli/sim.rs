@@ -11,12 +11,13 @@ use super::args::{Format, SimArgs};
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
 use super::{interrupt, load, outputs, table};
+use crate::control::ARRIVED_M;
 use crate::pipeline;
 use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
-use crate::run::simulate::{Pace, simulate_trial};
+use crate::run::simulate::{Pace, load_sag_m, simulate_trial};
 use rayon::prelude::*;
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
@@ -51,7 +52,7 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
     let json = request.format() == Format::Json;
     let mut trials: Vec<TrialMetrics> = Vec::with_capacity(request.trials as usize);
     let mut failure: Option<Failure> = None;
-    let mut unsettled: Vec<f64> = Vec::new();
+    let mut unsettled: Vec<(f64, f64)> = Vec::new();
     let pace = if request.realtime {
         Pace::Realtime
     } else {
@@ -111,7 +112,12 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
                         .map_or(trial.outcome.final_pose, |s| s.pose);
                     let offset =
                         (trial.outcome.final_pose.translation.vector - target.translation.vector).norm();
-                    unsettled.push(offset);
+                    // A held load's weight sags the compliant tool by m·g/K: no cause for a
+                    // warning. What is left beyond that is.
+                    let sag = load_sag_m(trial.metrics.volume_cm3, &terrain, routine);
+                    if offset > ARRIVED_M + sag {
+                        unsettled.push((offset, sag));
+                    }
                 }
                 Ending::Guard { .. } | Ending::Failed { .. } => {
                     failure = Some(Failure::user(format!(
@@ -141,13 +147,13 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
             None => Failure::user(err.to_string()),
         });
     }
-    if !unsettled.is_empty() {
-        let worst = unsettled.iter().copied().fold(0.0, f64::max);
+    if let Some((worst, sag)) = unsettled.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0)) {
         stdio::eprintln(format!(
-            "warning: {} of {} trials did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended (up to {:.1} mm off: a held load's weight deflects the compliant tool by about m·g/K)",
+            "warning: {} of {} trials did not settle within 2 mm of the final pose in 3 s after the plan ended, beyond what the held load's weight explains (up to {:.1} mm off, of which m·g/K is {:.1} mm)",
             unsettled.len(),
             trials.len(),
-            worst * 1000.0
+            worst * 1000.0,
+            sag * 1000.0
         ));
     }
     if !json && !trials.is_empty() {

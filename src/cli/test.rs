@@ -158,6 +158,7 @@ fn report(sources: &SourceMap, file: &str, spec: &TestSpec, run: &TestRun) -> Re
         summary,
         detail,
         trials: run.trials.len(),
+        expectations: spec.expectations.len(),
         elapsed: run.elapsed,
     }
 }

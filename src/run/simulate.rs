@@ -108,3 +108,36 @@ fn snapshot(model: &TerrainModel) -> GridSnapshot {
         heights: view.heights.iter().map(|&h| h as f32).collect(),
     }
 }
+
+/// How far a held load's weight pulls the compliant tool below its final pose at rest: m·g/K,
+/// with m the held in-situ volume times the terrain's bank density and K the controller's
+/// linear stiffness. A settle check within 2 mm of the pose is missed by this much on every
+/// full scoop; it is physics, not a failure to settle.
+pub fn load_sag_m(volume_cm3: Option<f64>, terrain: &Terrain, routine: &Routine) -> f64 {
+    let mass_kg = volume_cm3.unwrap_or(0.0).max(0.0) * 1e-6 * terrain.material.density;
+    let stiffness = routine.controller.stiffness.linear;
+    if stiffness > 0.0 {
+        mass_kg * crate::terrain::resistance::GRAVITY / stiffness
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 126 cm³ of 1,600 kg/m³ pebbles held by a 750 N/m spring sag 2.6 mm; nothing held, none.
+    #[test]
+    fn a_held_load_sags_by_its_weight_over_the_stiffness() {
+        let mut routine = crate::compile::test_routines::paper_routine();
+        routine.controller.stiffness.linear = 750.0;
+        let mut terrain = crate::check::terrain::stdlib_terrain("pebbles").expect("std::terrains::pebbles");
+        terrain.material.density = 1600.0;
+        let sag = load_sag_m(Some(126.0), &terrain, &routine);
+        assert!((sag - 126e-6 * 1600.0 * 9.81 / 750.0).abs() < 1e-12, "{sag}");
+        assert!((sag - 2.64e-3).abs() < 0.01e-3, "{sag}");
+        assert_eq!(load_sag_m(None, &terrain, &routine), 0.0);
+        assert_eq!(load_sag_m(Some(0.0), &terrain, &routine), 0.0);
+    }
+}

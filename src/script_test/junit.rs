@@ -19,6 +19,8 @@ pub struct Reported {
     /// Every expectation with its measured value, or the rendered diagnostic.
     pub detail: String,
     pub trials: usize,
+    /// The test's `expect` lines: JUnit's assertions.
+    pub expectations: usize,
     pub elapsed: Duration,
 }
 
@@ -47,7 +49,7 @@ pub fn report(results: &[Reported]) -> Report {
             let mut case = TestCase::new(r.name.as_str(), status);
             case.set_classname(file)
                 .set_time(r.elapsed)
-                .set_assertions(r.trials)
+                .set_assertions(r.expectations)
                 .set_system_out(format!("{}\n{}", r.location, r.detail));
             time += r.elapsed;
             suite.add_test_case(case);
@@ -75,6 +77,7 @@ mod tests {
             },
             detail: "volume >= 400 cm³: measured 300 cm³ <&>".into(),
             trials: 6,
+            expectations: 4,
             elapsed: Duration::from_millis(1500),
         }
     }
@@ -103,5 +106,11 @@ mod tests {
         assert_eq!(failure.attribute("message"), Some("volume 300 cm³ < 400 cm³"));
         // Markup in the detail is escaped, not interpreted.
         assert!(failure.text().is_some_and(|t| t.contains("<&>")));
+        // A case's assertions are its expectations (4), not its trials (6).
+        let case = doc
+            .descendants()
+            .find(|n| n.has_tag_name("testcase"))
+            .expect("a test case");
+        assert_eq!(case.attribute("assertions"), Some("4"));
     }
 }
