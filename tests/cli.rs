@@ -85,6 +85,8 @@ fn plan_csv_has_the_contract_header_and_exact_values() {
     for (row, sample) in rows.iter().zip(&trajectory.samples) {
         let fields: Vec<&str> = row.split(',').collect();
         assert_eq!(fields.len(), 9, "{row}");
+        // Shortest round-trip text, in exponent form when tiny: never a run of zeros.
+        assert!(fields.iter().all(|f| f.len() <= 24), "{row}");
         let numbers: Vec<f64> = fields[..8].iter().map(|f| f.parse().expect("a number")).collect();
         let p = sample.pose.translation.vector;
         let q = sample.pose.rotation.quaternion();
@@ -715,4 +717,32 @@ fn check_of_a_rhai_file_checks_it_as_a_primitive() {
     let run = Run::new(&["check", "stdlib/"]);
     assert_eq!(run.code(), 0, "{}", run.stderr());
     assert!(run.stderr().contains("3 primitives"), "{}", run.stderr());
+}
+
+/// Careless input gets a message that says where: a script saved as Latin-1 names the line and
+/// column of the first byte that is not UTF-8, and a missing path under `--format json` is
+/// still a JSON report (its `io_errors`), with exit 1.
+#[test]
+fn careless_input_is_reported_where_it_is_and_in_the_format_asked() {
+    let latin1 = support::temp("cli", "latin1.dig");
+    std::fs::write(&latin1, b"// the angle\nlet attack = 30\xb0\n").expect("write");
+    let run = Run::new(&["check", latin1.to_str().expect("utf-8")]);
+    assert_eq!(run.code(), 1, "{}", run.stderr());
+    assert!(
+        run.stderr()
+            .contains("not UTF-8 text: line 2, column 16 (byte 0xb0)"),
+        "{}",
+        run.stderr()
+    );
+
+    let run = Run::new(&["check", "--format", "json", "nosuch.dig"]);
+    assert_eq!(run.code(), 1);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout()).expect("a JSON report");
+    assert_eq!(report["errors"], 1);
+    assert!(
+        report["io_errors"][0]
+            .as_str()
+            .is_some_and(|e| e.contains("nosuch.dig")),
+        "{report}"
+    );
 }

@@ -169,9 +169,10 @@ pub struct RunArgs {
 /// `shovel emulate`.
 #[derive(Debug, clap::Args)]
 pub struct EmulateArgs {
-    /// The address to serve on; tests running several emulators give each its own
-    /// 127.0.0.x (the ports are fixed, as on a robot).
-    #[arg(long, default_value = "127.0.0.1")]
+    /// The address to serve on, or a host name that resolves to one (`localhost`), as
+    /// `run --robot` takes; tests running several emulators give each its own 127.0.0.x (the
+    /// ports are fixed, as on a robot).
+    #[arg(long, default_value = "127.0.0.1", value_parser = host_address)]
     pub bind: std::net::IpAddr,
     /// The terrain in the emulated box: a stdlib terrain or an override.
     #[arg(long, default_value = "pebbles")]
@@ -179,6 +180,26 @@ pub struct EmulateArgs {
     /// Seeds the emulated terrain's roughness and force chains.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+/// An address as written, or the first address a host name resolves to (IPv4 first, as a
+/// robot's network is).
+pub fn host_address(text: &str) -> Result<std::net::IpAddr, String> {
+    use std::net::ToSocketAddrs;
+    if let Ok(address) = text.parse() {
+        return Ok(address);
+    }
+    let addresses: Vec<std::net::IpAddr> = (text, 0)
+        .to_socket_addrs()
+        .map_err(|err| format!("`{text}` is not an address, and does not resolve to one: {err}"))?
+        .map(|a| a.ip())
+        .collect();
+    addresses
+        .iter()
+        .find(|a| a.is_ipv4())
+        .or(addresses.first())
+        .copied()
+        .ok_or_else(|| format!("`{text}` resolves to no address"))
 }
 
 /// `shovel plot`.
@@ -481,4 +502,20 @@ Examples:
 Examples:
   shovel record export run.mcap --format csv --topic /wrench > wrench.csv
   shovel record export run.mcap -o run-tables";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--bind` takes what `run --robot` takes: an address, or a name that resolves to one.
+    #[test]
+    fn a_bind_address_may_be_a_host_name() {
+        assert_eq!(host_address("127.0.0.2"), Ok("127.0.0.2".parse().expect("ip")));
+        assert_eq!(host_address("::1"), Ok("::1".parse().expect("ip")));
+        let local = host_address("localhost").expect("localhost resolves");
+        assert!(local.is_loopback(), "{local}");
+        let bad = host_address("not a host!").expect_err("no such host");
+        assert!(bad.contains("not a host!"), "{bad}");
+    }
 }

@@ -26,13 +26,17 @@ pub(super) fn run(args: &PlanArgs, output: Output) -> Outcome {
 }
 
 /// The `t,x,y,z,qx,qy,qz,qw,phase` CSV of `shovel plan`: every number at full round-trip
-/// precision (Rust prints the shortest decimal that reads back to the same f64), qw ≥ 0.
+/// precision (the shortest decimal that reads back to the same f64), in exponent form when it is
+/// tiny or huge (`1.584809575715882e-17`, not seventeen zeros first), qw ≥ 0.
 pub(super) fn to_csv(trajectory: &Trajectory) -> String {
     let mut out = String::with_capacity(trajectory.len() * 120);
     out.push_str("t,x,y,z,qx,qy,qz,qw,phase\n");
     for row in rows(trajectory) {
         let [t, x, y, z, qx, qy, qz, qw] = row.numbers;
-        out.push_str(&format!("{t},{x},{y},{z},{qx},{qy},{qz},{qw},{}\n", row.phase));
+        out.push_str(&format!(
+            "{t:?},{x:?},{y:?},{z:?},{qx:?},{qy:?},{qz:?},{qw:?},{}\n",
+            row.phase
+        ));
     }
     out
 }

@@ -215,7 +215,22 @@ pub fn next_frame(buf: &[u8]) -> Result<Option<Frame>, CodecError> {
     if total_len < HEADER_LEN {
         return Err(CodecError::SizeFieldTooSmall { size: total_len });
     }
-    let kind = PackageType::from_code(code).ok_or(CodecError::UnknownType { code })?;
+    let Some(kind) = PackageType::from_code(code) else {
+        // A web server, an SSH daemon or a dashboard port answers in text: say so, not "type 84".
+        if buf[..HEADER_LEN]
+            .iter()
+            .all(|b| b.is_ascii_graphic() || *b == b' ')
+        {
+            let start: String = buf
+                .iter()
+                .take(24)
+                .take_while(|b| b.is_ascii_graphic() || **b == b' ')
+                .map(|&b| char::from(b))
+                .collect();
+            return Err(CodecError::Text { start });
+        }
+        return Err(CodecError::UnknownType { code });
+    };
     if buf.len() < total_len {
         return Ok(None);
     }

@@ -12,6 +12,11 @@ pub enum CodecError {
     SizeFieldTooSmall { size: usize },
     #[error("unknown package type code {code} ({})", describe_code(*code))]
     UnknownType { code: u8 },
+    #[error(
+        "the peer answered in text (`{start}`), not RTDE: is this a UR controller's RTDE port \
+         (30004), or `shovel emulate`?"
+    )]
+    Text { start: String },
     #[error("the size field says {size} bytes, but the package is {actual} bytes")]
     SizeMismatch { size: usize, actual: usize },
     #[error("{kind} payload is {got} bytes, expected {expected}")]

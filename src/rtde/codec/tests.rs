@@ -203,6 +203,26 @@ fn unframeable_headers_are_errors() {
     );
 }
 
+/// A host that answers in text (a web server on the port) is named as such, with what it said,
+/// not as an unknown package type.
+#[test]
+fn a_peer_answering_in_text_is_not_called_an_unknown_package() {
+    let answer = b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n";
+    let err = next_frame(answer).expect_err("not RTDE");
+    assert_eq!(
+        err,
+        CodecError::Text {
+            start: "HTTP/1.1 400 Bad Request".into()
+        }
+    );
+    assert!(err.to_string().contains("not RTDE"), "{err}");
+    // Binary garbage is still an unknown type.
+    assert_eq!(
+        next_frame(&[0x00, 0x05, 0x01, 0x00, 0x00]),
+        Err(CodecError::UnknownType { code: 0x01 })
+    );
+}
+
 #[test]
 fn packages_must_be_exactly_as_long_as_their_size_field() {
     let trailing = [0x00, 0x05, 0x56, 0x00, 0x02, 0xff];
