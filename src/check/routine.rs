@@ -76,8 +76,8 @@ pub fn read_routine(
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Routine> {
     let before = diags.len();
-    check_part_names(name, map, primitives, diags);
-    check_required_parts(name, span, map, diags);
+    let suggested = check_part_names(name, map, primitives, diags);
+    check_required_parts(name, span, map, &suggested, diags);
 
     let cell = map
         .get("cell")
@@ -129,13 +129,15 @@ pub fn read_routine(
     })
 }
 
-/// Every key names a built-in part or a user primitive in scope.
-fn check_part_names(
+/// Every key names a built-in part or a user primitive in scope. Returns the parts suggested
+/// for misspelt keys (`penetrat` → `penetrate`).
+fn check_part_names<'p>(
     name: &str,
     map: &Map,
-    primitives: &[(String, Option<Arc<Script>>)],
+    primitives: &'p [(String, Option<Arc<Script>>)],
     diags: &mut Vec<Diagnostic>,
-) {
+) -> Vec<&'p str> {
+    let mut suggested = Vec::new();
     for entry in &map.entries {
         let is_primitive = primitives.iter().any(|(p, _)| *p == *entry.key);
         if is_primitive || PARTS.iter().any(|(p, _)| *p == &*entry.key) {
@@ -152,6 +154,7 @@ fn check_part_names(
             .chain(primitives.iter().map(|(p, _)| p.as_str()));
         if let Some(s) = suggest(&entry.key, names) {
             diag = diag.with_hint(format!("did you mean `{s}`?"));
+            suggested.push(s);
         } else {
             diag = diag.with_hint(format!(
                 "a user primitive must be in scope: `use std::primitives::{0};` or `use \"{0}.rhai\" as {0};`",
@@ -160,13 +163,16 @@ fn check_part_names(
         }
         diags.push(diag);
     }
+    suggested
 }
 
-/// The required parts are there, and only the optional ones are `off`.
-fn check_required_parts(name: &str, span: Span, map: &Map, diags: &mut Vec<Diagnostic>) {
+/// The required parts are there, and only the optional ones are `off`. A required part that a
+/// misspelt key was taken for (`suggested`) is not reported missing as well: the "did you mean"
+/// says it.
+fn check_required_parts(name: &str, span: Span, map: &Map, suggested: &[&str], diags: &mut Vec<Diagnostic>) {
     for (part, required) in PARTS {
         let node = map.get(part);
-        if *required && node.is_none() {
+        if *required && node.is_none() && !suggested.contains(part) {
             diags.push(
                 Diagnostic::error(span, format!("routine `{name}` has no `{part}`"))
                     .with_label(format!("missing `{part}`"))
