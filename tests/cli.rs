@@ -746,3 +746,33 @@ fn careless_input_is_reported_where_it_is_and_in_the_format_asked() {
         "{report}"
     );
 }
+
+/// Garbage given as a script (here 2,000 random characters on one line) makes dozens of
+/// errors, each repeating its long line: the terminal gets the first ten and a count of the
+/// rest, and `--format json` still lists every one.
+#[test]
+fn garbage_input_shows_ten_reports_and_counts_the_rest() {
+    let path = support::temp("cli", "random.dig");
+    let alphabet = b"abcdefghij{}();:,. 0123456789=+-*/\"";
+    let mut state: u64 = 1;
+    let text: String = (0..2000)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            char::from(alphabet[(state >> 33) as usize % alphabet.len()])
+        })
+        .collect();
+    std::fs::write(&path, text).expect("write");
+    let file = path.to_str().expect("utf-8");
+    let json = Run::new(&["check", "--format", "json", file]);
+    let report: serde_json::Value = serde_json::from_str(&json.stdout()).expect("a JSON report");
+    let all = report["diagnostics"].as_array().map_or(0, Vec::len);
+    assert!(all > 10, "{all} diagnostics: not enough to test the cap");
+    let run = Run::new(&["check", file]);
+    assert_eq!(run.code(), 1);
+    let stderr = run.stderr();
+    assert_eq!(stderr.matches("Error:").count(), 10, "{stderr}");
+    assert!(stderr.contains(&format!("and {} more in", all - 10)), "{stderr}");
+    assert!(stderr.len() < 40_000, "{} bytes", stderr.len());
+}

@@ -9,7 +9,7 @@ use super::Output;
 use super::args::{CheckArgs, Format};
 use super::failure::{Code, Failure, Outcome};
 use super::progress::progress_bar;
-use super::render::{render_text, to_json};
+use super::render::{render_for_terminal, to_json};
 use super::stdio;
 use crate::check::scope::{ItemKind, Workspace};
 use crate::diag::{Diagnostic, Severity};
@@ -98,7 +98,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         .count();
     match args.format {
         Format::Text => {
-            stdio::eprint(render_text(&ws.sources, &diagnostics, output.color));
+            stdio::eprint(render_for_terminal(&ws.sources, &diagnostics, output.color));
             for err in &io_errors {
                 stdio::eprintln(format!("error: {err}"));
             }

@@ -6,11 +6,43 @@ use crate::source::SourceMap;
 use ariadne::{Color, Config, IndexType, Label, Report, ReportKind};
 use serde::Serialize;
 
-/// Renders diagnostics as rustc-like text reports.
+/// Reports shown in full per file; past these, one line counts the rest. Garbage given as a
+/// script (a binary, a random paste) makes hundreds of errors, each repeating its long line:
+/// the first few say what is wrong, and `--format json` still lists every one.
+pub const SHOWN_PER_FILE: usize = 10;
+
+/// Renders diagnostics as rustc-like text reports, every one.
 pub fn render_text(sources: &SourceMap, diagnostics: &[Diagnostic], color: bool) -> String {
     let mut out = Vec::new();
     for diag in diagnostics {
         render_one(sources, diag, color, &mut out);
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Renders diagnostics for a terminal: as [`render_text`], but at most [`SHOWN_PER_FILE`] per
+/// file and a line counting the rest.
+pub fn render_for_terminal(sources: &SourceMap, diagnostics: &[Diagnostic], color: bool) -> String {
+    let mut out = Vec::new();
+    let mut shown: std::collections::BTreeMap<crate::source::FileId, usize> = Default::default();
+    let mut hidden: std::collections::BTreeMap<crate::source::FileId, usize> = Default::default();
+    for diag in diagnostics {
+        let count = shown.entry(diag.span.file).or_default();
+        if *count < SHOWN_PER_FILE {
+            *count += 1;
+            render_one(sources, diag, color, &mut out);
+        } else {
+            *hidden.entry(diag.span.file).or_default() += 1;
+        }
+    }
+    for (file, more) in hidden {
+        out.extend_from_slice(
+            format!(
+                "… and {more} more in `{}`, not shown: the first {SHOWN_PER_FILE} are above (`--format json` lists all)\n",
+                sources.get(file).name
+            )
+            .as_bytes(),
+        );
     }
     String::from_utf8_lossy(&out).into_owned()
 }
