@@ -21,6 +21,7 @@ mod plot;
 mod primitives;
 mod raic_stall;
 mod reach;
+mod readme;
 mod record_cli;
 mod recording;
 mod reference;
