@@ -335,7 +335,7 @@ fn value_span(document: &DeTable<'_>, section: &str, key: &str) -> Range<usize> 
 /// A toml parse or deserialisation error as a problem (its message's first letter lowered, as
 /// diagnostics are; the whole file when toml knows no place).
 fn from_toml(error: &toml::de::Error, text: &str) -> Problem {
-    let message = error.message().trim();
+    let message = plain_types(error.message().trim());
     let mut chars = message.chars();
     let message = match chars.next() {
         Some(first) => first.to_lowercase().chain(chars).collect(),
@@ -348,9 +348,50 @@ fn from_toml(error: &toml::de::Error, text: &str) -> Problem {
     }
 }
 
+/// serde's Rust type names in a message as a settings file's reader says them: "expected f64"
+/// becomes "expected a number".
+fn plain_types(message: &str) -> String {
+    const NAMES: [(&str, &str); 9] = [
+        ("expected f64", "expected a number (e.g. `300.0`)"),
+        ("expected f32", "expected a number (e.g. `300.0`)"),
+        ("expected u8", "expected a whole number"),
+        ("expected u16", "expected a whole number (a port: 1-65535)"),
+        ("expected u32", "expected a whole number"),
+        ("expected u64", "expected a whole number"),
+        ("expected a boolean", "expected `true` or `false`"),
+        ("expected a sequence", "expected a list, e.g. `[0.0, 0.0, 0.0]`"),
+        ("expected an array", "expected a list, e.g. `[0.0, 0.0, 0.0]`"),
+    ];
+    let mut plain = message.to_owned();
+    for (rust, said) in NAMES {
+        if let Some(at) = plain.find(rust) {
+            let end = at + rust.len();
+            // Only the whole word: `expected u16` is not `expected u1`.
+            if !plain[end..].starts_with(|c: char| c.is_alphanumeric()) {
+                plain.replace_range(at..end, said);
+            }
+        }
+    }
+    plain
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A wrong type is said in the settings file's words, not Rust's.
+    #[test]
+    fn type_errors_name_toml_types_not_rust_types() {
+        let error = RobotConfig::parse("[servo]\ngain = \"high\"\n", "cell.toml")
+            .expect_err("a string is not a gain");
+        let text = error.to_string();
+        assert!(text.contains("expected a number (e.g. `300.0`)"), "{text}");
+        assert!(!text.contains("f64"), "{text}");
+        assert_eq!(
+            plain_types("invalid type: string \"x\", expected u16"),
+            "invalid type: string \"x\", expected a whole number (a port: 1-65535)"
+        );
+    }
 
     const DOCUMENTED: &str = include_str!("../../stdlib/robot.toml");
 

@@ -136,11 +136,22 @@ fn bar_value<'a>(observations: impl Iterator<Item = &'a Observation>) -> BarValu
 }
 
 /// The figure as a table for the terminal: a row per setting, a column per terrain, each cell
-/// the bar's mean ± sd (cm³, P-stops as 0) and its P-stop count.
+/// the bar's mean ± sd (cm³, P-stops as 0) and its P-stop count. A cell with fewer trials than
+/// the fullest one (an interrupted sweep, a shard) says how many it has.
 pub fn summary(figure: &Figure) -> String {
     let Some(first) = figure.panels.first() else {
         return String::new();
     };
+    let most = figure
+        .panels
+        .iter()
+        .flat_map(|p| &p.bars)
+        .filter_map(|b| match b.value {
+            BarValue::Ran { trials, .. } => Some(trials),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0);
     let cell = |value: &BarValue| match *value {
         BarValue::Refused => "refused".to_owned(),
         BarValue::Missing => "—".to_owned(),
@@ -154,7 +165,12 @@ pub fn summary(figure: &Figure) -> String {
             } else {
                 String::new()
             };
-            format!("{:.0} ± {:.0}{stops}", volume.mean, volume.sd)
+            let short = if trials < most {
+                format!(", {trials} of {most} trials")
+            } else {
+                String::new()
+            };
+            format!("{:.0} ± {:.0}{stops}{short}", volume.mean, volume.sd)
         }
     };
     let mut rows: Vec<Vec<String>> = vec![
@@ -253,6 +269,9 @@ mod tests {
         let text = summary(&fig);
         assert!(text.contains("baseline   80 ± 72 P 1/3"), "{text}");
         assert!(text.contains("pi/8 rad   50 ± 0"), "{text}");
+        // The setting cut short says how many trials it has; the full one does not.
+        assert!(text.contains("50 ± 0, 1 of 3 trials"), "{text}");
+        assert!(!text.contains("P 1/3, "), "{text}");
     }
 
     #[test]
