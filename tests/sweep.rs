@@ -151,6 +151,12 @@ fn a_setting_refused_by_preflight_is_reported_and_recorded_and_the_sweep_goes_on
         stderr.contains("preflight refuses routine `short_swivel`"),
         "{stderr}"
     );
+    // The routine's excerpt shows its own value; the report points at the refused one too.
+    assert!(
+        stderr.contains("--set swivel.amplitude (value 2)")
+            && stderr.contains("this setting's `swivel.amplitude`"),
+        "{stderr}"
+    );
     let (header, rows) = read_csv(&dir);
     assert_eq!(rows.len(), 3);
     let endings = column(&header, &rows, "ending");

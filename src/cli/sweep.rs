@@ -169,7 +169,20 @@ fn resolve(args: &SweepArgs, file: &Path, output: Output) -> Result<Resolved, Fa
                 "setting `{}` is refused by preflight; its rows are recorded as `refused`:",
                 p.setting.label
             ));
-            stdio::eprint(render_text(&ws.sources, std::slice::from_ref(diag), output.color));
+            // The routine's excerpt shows its own values: point at the swept ones too.
+            let shown = p
+                .setting
+                .values
+                .iter()
+                .zip(&axes)
+                .fold(diag.clone(), |d, (value, axis)| {
+                    d.with_extra(value.span, format!("this setting's `{}`", axis.key))
+                });
+            stdio::eprint(render_text(
+                &ws.sources,
+                std::slice::from_ref(&shown),
+                output.color,
+            ));
         }
     }
     Ok(Resolved {

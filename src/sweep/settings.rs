@@ -33,6 +33,8 @@ impl Setting {
 pub struct Value {
     pub text: String,
     pub si: Option<f64>,
+    /// Where it is written (its `--set` source), so that a refusal can point at it.
+    pub span: crate::source::Span,
 }
 
 /// The baseline first, then every grid point. `swept` and `baseline` are routine trees
@@ -92,6 +94,7 @@ pub fn build(
                     NodeKind::Quantity(q) => Some(q.value),
                     _ => None,
                 },
+                span: node.span,
             });
         }
         let errors_before = ws.diagnostics.len();
