@@ -365,6 +365,28 @@ fn completions_print_a_script_for_each_shell() {
         for word in ["shovel", "check", "sweep", "merge", "--format"] {
             assert!(script.contains(word), "{shell}: no `{word}` in the script");
         }
+        if shell == "bash" {
+            // `shovel completions bash | bash -n`: the script parses as bash.
+            let mut check = Command::new("bash")
+                .arg("-n")
+                .stdin(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .expect("bash");
+            use std::io::Write as _;
+            check
+                .stdin
+                .take()
+                .expect("stdin")
+                .write_all(script.as_bytes())
+                .expect("write the script");
+            let checked = check.wait_with_output().expect("bash -n");
+            assert!(
+                checked.status.success(),
+                "bash -n: {}",
+                String::from_utf8_lossy(&checked.stderr)
+            );
+        }
     }
     let run = Run::new(&["completions", "tcsh"]);
     assert_eq!(run.code(), 2, "an unknown shell is a usage error");
@@ -775,4 +797,27 @@ fn garbage_input_shows_ten_reports_and_counts_the_rest() {
     assert_eq!(stderr.matches("Error:").count(), 10, "{stderr}");
     assert!(stderr.contains(&format!("and {} more in", all - 10)), "{stderr}");
     assert!(stderr.len() < 40_000, "{} bytes", stderr.len());
+}
+
+/// A misspelt `--set` key is one error, in the flag, with the field it was meant for.
+#[test]
+fn a_misspelt_set_key_is_one_error_with_a_suggestion() {
+    let out = support::temp("cli", "misspelt-set");
+    let run = Run::new(&[
+        "sweep",
+        "scripts/paper/primitives.dig",
+        "--routine",
+        "swivel_amplitude_low",
+        "--set",
+        "swivel.amplitdue=pi/16 rad",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(run.code(), 2, "{}", run.stderr());
+    assert_eq!(run.stderr().matches("Error:").count(), 1, "{}", run.stderr());
+    assert!(
+        run.stderr().contains("did you mean `amplitude`?"),
+        "{}",
+        run.stderr()
+    );
 }
