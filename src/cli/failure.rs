@@ -28,7 +28,7 @@
 //! | `man` | 0, 1, 2 |
 
 use super::Output;
-use super::render::render_for_terminal;
+use super::render::render_text;
 use super::stdio::{eprint, eprintln};
 use crate::diag::Diagnostic;
 use crate::source::SourceMap;
@@ -130,7 +130,7 @@ impl Failure {
             }
             Report::Message(text) => eprintln(format!("error: {text}")),
             Report::Diagnostics { sources, diagnostics } => {
-                eprint(render_for_terminal(sources, diagnostics, output.color));
+                eprint(render_text(sources, diagnostics, output.color));
             }
             Report::Printed => {}
         }
