@@ -251,6 +251,23 @@ mod tests {
         assert_eq!(one.ok(), Some(4950));
         assert!(spent > 100, "a call of 100 iterations counted {spent} operations");
         let per_call = spent;
+        // A few operations per iteration: the count is the call's own, not a sum of its partial
+        // counts.
+        assert!(
+            (100..2_000).contains(&per_call),
+            "{per_call} operations for 100 iterations"
+        );
+        // Exactly five calls' worth: all five run, the sixth's first operation goes over.
+        let (exact, spent_exact) = with_budget(per_call * 5, || (0..6).map(|_| call()).collect::<Vec<_>>());
+        assert!(
+            exact[..5].iter().all(Result::is_ok),
+            "five calls fit in five calls' worth"
+        );
+        assert!(
+            exact[5].as_ref().is_err_and(|e| budget_spent(e)),
+            "the sixth is stopped"
+        );
+        assert_eq!(spent_exact, per_call * 5 + 1, "stopped at its first operation");
         let (results, _) = with_budget(per_call * 5 + per_call / 2, || {
             (0..10).map(|_| call()).collect::<Vec<_>>()
         });
@@ -268,6 +285,11 @@ mod tests {
             unbounded.iter().all(Result::is_ok),
             "no budget outside `with_budget`"
         );
+        // Other errors are not the budget's: a throw, a call over its own operation limit.
+        let thrown = engine().eval::<INT>("throw \"no\"").expect_err("throws");
+        assert!(!budget_spent(&thrown), "{thrown}");
+        let endless = engine().eval::<INT>("loop {}").expect_err("too many operations");
+        assert!(!budget_spent(&endless), "{endless}");
     }
 
     #[test]
