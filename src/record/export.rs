@@ -188,6 +188,16 @@ mod tests {
         assert_eq!(table.file_name(), "wrench.csv");
     }
 
+    /// A topic becomes a file name: slashes and other punctuation as `_`, `-` and `_` kept, the
+    /// root topic `root`.
+    #[test]
+    fn topics_become_safe_file_names() {
+        let name = |topic: &str| Builder::default().finish(topic.into()).file_name();
+        assert_eq!(name("/arm-1/joint_states"), "arm-1_joint_states.csv");
+        assert_eq!(name("/a b.c"), "a_b_c.csv");
+        assert_eq!(name("/"), "root.csv");
+    }
+
     /// Text with commas, quotes or line breaks stays one cell.
     #[test]
     fn text_cells_are_quoted() {
