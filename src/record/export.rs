@@ -188,6 +188,30 @@ mod tests {
         assert_eq!(table.file_name(), "wrench.csv");
     }
 
+    /// A recording's tables: every channel, a row per message, the tick channels a row per tick
+    /// at 2 ms steps, and the columns of the channel's message.
+    #[test]
+    fn a_recording_becomes_a_table_per_channel() {
+        let bytes = crate::record::repair::tests::recording(50);
+        let all = tables(&bytes, Path::new("run.mcap")).expect("tables");
+        let topics: Vec<&str> = all.iter().map(|t| t.topic.as_str()).collect();
+        for topic in ["/plan", "/tool", "/wrench", "/joints", "/phase"] {
+            assert!(topics.contains(&topic), "{topics:?}");
+        }
+        let wrench = all.iter().find(|t| t.topic == "/wrench").expect("/wrench");
+        assert_eq!(wrench.rows.len(), 50);
+        assert_eq!(wrench.rows[1].0 - wrench.rows[0].0, 2_000_000);
+        assert!(
+            wrench.columns.iter().any(|c| c == "force.x"),
+            "{:?}",
+            wrench.columns
+        );
+        assert!(
+            tables(&bytes[..bytes.len() / 2], Path::new("cut.mcap")).is_err(),
+            "a cut file is refused"
+        );
+    }
+
     /// A topic becomes a file name: slashes and other punctuation as `_`, `-` and `_` kept, the
     /// root topic `root`.
     #[test]

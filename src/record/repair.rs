@@ -132,11 +132,12 @@ pub fn repair(input: &[u8], path: &Path) -> Result<Salvage, RecordError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::record::{Recorder, RunInfo, TickRecord};
 
-    fn recording(ticks: u64) -> Vec<u8> {
+    /// The bytes of a recording of `ticks` made-up ticks (also `export`'s fixture).
+    pub(in crate::record) fn recording(ticks: u64) -> Vec<u8> {
         let path = std::env::temp_dir().join(format!("shovel-repair-{}-{ticks}.mcap", std::process::id()));
         let mut recorder = Recorder::create(&path, &RunInfo::default()).expect("create");
         for tick in 0..ticks {
