@@ -35,6 +35,19 @@ fn recording_run(path: &std::path::Path) -> Vec<std::ffi::OsString> {
     .collect()
 }
 
+/// The tutorial's first routine simulated once and recorded to a scratch file of that name.
+fn first_scoop_recorded(name: &str) -> PathBuf {
+    let path = temp(name);
+    let out = support::shovel(&[
+        "sim",
+        "scripts/tutorial/01_first_scoop.dig",
+        "--record",
+        path.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    path
+}
+
 fn messages(path: &std::path::Path, topic: &str) -> usize {
     let bytes = std::fs::read(path).expect("read recording");
     mcap::MessageStream::new(&bytes)
@@ -127,14 +140,7 @@ fn a_killed_run_is_salvaged_by_record_repair_up_to_its_last_whole_chunk() {
 /// with `-o DIR`; a row per message, a `log_time_ns` column 2 ms apart.
 #[test]
 fn record_export_writes_a_csv_table_per_topic() {
-    let path = temp("export.mcap");
-    let out = support::shovel(&[
-        "sim",
-        "scripts/tutorial/01_first_scoop.dig",
-        "--record",
-        path.to_str().expect("utf-8"),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let path = first_scoop_recorded("export.mcap");
     let ticks = messages(&path, "/wrench");
 
     let out = support::shovel(&[
@@ -183,14 +189,7 @@ fn record_export_writes_a_csv_table_per_topic() {
 /// to `export`.
 #[test]
 fn record_commands_refuse_careless_input_with_a_reason() {
-    let path = temp("careless.mcap");
-    let out = support::shovel(&[
-        "sim",
-        "scripts/tutorial/01_first_scoop.dig",
-        "--record",
-        path.to_str().expect("utf-8"),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let path = first_scoop_recorded("careless.mcap");
     let p = path.to_str().expect("utf-8");
     let cases: [(&[&str], i32, &str); 4] = [
         (&["record", "export", p], 2, "needs `--topic TOPIC`"),
