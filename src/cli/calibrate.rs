@@ -7,7 +7,7 @@
 //! after Ctrl-C (the outputs are written for the best candidate so far).
 
 use super::args::CalibrateArgs;
-use super::failure::{Code, Failure, Outcome};
+use super::failure::{Code, Failure, Outcome, cannot_read};
 use super::progress::progress_bar;
 use super::stdio;
 use super::{Output, interrupt};
@@ -39,8 +39,7 @@ pub(super) fn run(args: &CalibrateArgs, _output: Output) -> Outcome {
     let interrupt = interrupt::catch();
     let file = &args.file;
     let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, file)
-        .map_err(|err| Failure::user(format!("cannot read `{}`: {err}", file.display())))?;
+    let checked = pipeline::check_file(&mut ws, file).map_err(|err| Failure::user(cannot_read(file, err)))?;
     if has_errors(&ws.diagnostics) {
         return Err(Failure::diagnostics(
             Code::User,

@@ -7,7 +7,7 @@
 
 use super::Output;
 use super::args::{CheckArgs, Format};
-use super::failure::{Code, Failure, Outcome};
+use super::failure::{Code, Failure, Outcome, cannot_read};
 use super::progress::progress_bar;
 use super::render::{render_for_terminal, to_json};
 use super::stdio;
@@ -32,7 +32,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     for path in paths {
         match pipeline::collect(std::slice::from_ref(path), &EXTENSIONS) {
             Ok(mut collected) => found.append(&mut collected),
-            Err(err) => io_errors.push(format!("cannot read `{}`: {err}", path.display())),
+            Err(err) => io_errors.push(cannot_read(path, err)),
         }
     }
     io_errors.extend(
@@ -51,7 +51,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         if is_primitive(path) {
             match ws.check_primitive_path(path) {
                 Ok(_) => primitive_count += 1,
-                Err(err) => io_errors.push(format!("cannot read `{}`: {err}", path.display())),
+                Err(err) => io_errors.push(cannot_read(path, err)),
             }
             continue;
         }
@@ -59,7 +59,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         let checked = match pipeline::check_file(&mut ws, path) {
             Ok(checked) => checked,
             Err(err) => {
-                io_errors.push(format!("cannot read `{}`: {err}", path.display()));
+                io_errors.push(cannot_read(path, err));
                 continue;
             }
         };

@@ -44,6 +44,11 @@ pub enum Code {
     OutputClosed = 141,
 }
 
+/// The one wording of a file that could not be read: "cannot read `PATH`: REASON".
+pub(super) fn cannot_read(path: &std::path::Path, reason: impl std::fmt::Display) -> String {
+    format!("cannot read `{}`: {reason}", path.display())
+}
+
 /// Why a subcommand did not succeed, with what to print about it.
 #[derive(Debug)]
 pub struct Failure {

@@ -4,7 +4,7 @@
 //! ([`crate::check::flags`]), in the file's scope, then the stdlib's.
 
 use super::Output;
-use super::failure::{Code, Failure};
+use super::failure::{Code, Failure, cannot_read};
 use super::render::render_text;
 use super::stdio;
 use crate::check::flags;
@@ -29,8 +29,7 @@ pub(super) struct Loaded {
 /// Reads, checks and selects.
 pub(super) fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failure> {
     let mut ws = Workspace::new();
-    let checked = pipeline::check_file(&mut ws, file)
-        .map_err(|err| Failure::user(format!("cannot read `{}`: {err}", file.display())))?;
+    let checked = pipeline::check_file(&mut ws, file).map_err(|err| Failure::user(cannot_read(file, err)))?;
     if has_errors(&ws.diagnostics) {
         let diagnostics = std::mem::take(&mut ws.diagnostics);
         return Err(Failure::diagnostics(Code::User, &ws.sources, diagnostics));

@@ -4,7 +4,7 @@
 //! ([`crate::output::replace`]) and say what was done.
 
 use super::args::{ExportFormat, RecordArgs, RecordCommand};
-use super::failure::{Failure, Outcome};
+use super::failure::{Failure, Outcome, cannot_read};
 use super::{outputs, stdio};
 use crate::output;
 use crate::record::export::{self, Table};
@@ -24,12 +24,11 @@ pub(super) fn run(args: &RecordArgs) -> Outcome {
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, Failure> {
-    std::fs::read(path).map_err(|err| Failure::user(format!("cannot read `{}`: {err}", path.display())))
+    std::fs::read(path).map_err(|err| Failure::user(cannot_read(path, err)))
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Outcome {
-    output::replace(path, bytes)
-        .map_err(|err| Failure::user(format!("cannot write `{}`: {err}", path.display())))
+    output::replace(path, bytes).map_err(|err| stdio::written_to(&format!("`{}`", path.display()), err))
 }
 
 fn repair(input: &Path, out: &Path) -> Outcome {

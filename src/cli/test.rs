@@ -5,7 +5,7 @@
 //! was found (a CI job that runs nothing should not pass); 130 on Ctrl-C.
 
 use super::args::{Format, TestArgs};
-use super::failure::{Code, Failure, Outcome};
+use super::failure::{Code, Failure, Outcome, cannot_read};
 use super::render::render_text;
 use super::{Output, interrupt};
 use super::{outputs, stdio};
@@ -46,7 +46,7 @@ pub(super) fn run(args: &TestArgs, _output: Output) -> Outcome {
                 let file = path.display().to_string();
                 tests.extend(checked.tests.into_iter().map(|t| (file.clone(), t)));
             }
-            Err(err) => return Err(Failure::user(format!("cannot read `{}`: {err}", path.display()))),
+            Err(err) => return Err(Failure::user(cannot_read(path, err))),
         }
     }
     outputs::refuse_overwriting("--junit", args.junit.as_deref(), &outputs::inputs(&ws.sources))?;
