@@ -57,9 +57,10 @@ fn messages(path: &std::path::Path, topic: &str) -> usize {
         .count()
 }
 
-/// SIGINT, SIGTERM, SIGHUP (a dropped SSH session) and SIGQUIT each stop the trial, finish the
-/// recording with its summary and exit 130; the official reader opens the file through its
-/// summary and finds every tick.
+/// SIGINT (Ctrl-C), SIGTERM, SIGHUP (a dropped SSH session) and SIGQUIT each stop the trial,
+/// finish the recording with its summary and an `interrupted` event, print the table saying the
+/// trial was cut short, and exit 130; the official reader opens the file through its summary and
+/// finds every tick.
 #[cfg(unix)]
 #[test]
 fn every_signal_that_can_be_caught_leaves_a_complete_recording() {
@@ -77,6 +78,20 @@ fn every_signal_that_can_be_caught_leaves_a_complete_recording() {
             .expect("summary")
             .expect("a summary section");
         assert!(summary.stats.is_some(), "{signal}: statistics written");
+        let table = text(&out.stdout);
+        assert!(
+            table.contains("interrupted"),
+            "{signal}: the table says the trial was cut short:\n{table}"
+        );
+        assert!(
+            !table.contains("completion           100.0 %"),
+            "{signal}: {table}"
+        );
+        let interrupted_event = mcap::MessageStream::new(&bytes)
+            .expect("mcap")
+            .filter_map(Result::ok)
+            .any(|m| m.channel.topic == "/events" && text(&m.data).contains("interrupted"));
+        assert!(interrupted_event, "{signal}: an `interrupted` event");
         support::python_reads_recording(&path, ticks);
     }
 }

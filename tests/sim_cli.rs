@@ -10,7 +10,6 @@ use support::{shovel, text};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Output;
-use std::time::Duration;
 
 fn temp(name: &str) -> PathBuf {
     support::temp("sim", name)
@@ -371,46 +370,6 @@ fn the_same_simulation_twice_gives_identical_recordings() {
         assert_eq!(x, y, "message {k} differs");
     }
     assert_eq!(bytes_a, bytes_b, "and so do the files, byte for byte");
-}
-
-#[cfg(unix)]
-#[test]
-fn ctrl_c_stops_the_run_and_leaves_a_complete_recording() {
-    let path = temp("interrupted.mcap");
-    let out = support::interrupted(
-        &[
-            "sim".as_ref(),
-            ABLATION.as_ref(),
-            "--routine".as_ref(),
-            "raic_pds".as_ref(),
-            "--terrain".as_ref(),
-            "gravel".as_ref(),
-            "--realtime".as_ref(),
-            "--record".as_ref(),
-            path.as_os_str(),
-        ],
-        Duration::from_millis(1500),
-    );
-    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
-    let table = text(&out.stdout);
-    assert!(
-        table.contains("interrupted"),
-        "the table says the trial was cut short:\n{table}"
-    );
-    assert!(!table.contains("completion           100.0 %"), "{table}");
-    let (counts, _, summary) = read_back(&path);
-    let ticks = counts["/tool"];
-    assert!((100..5000).contains(&ticks), "{ticks} ticks before the interrupt");
-    assert!(summary.stats.is_some(), "the summary section was written");
-    let bytes = std::fs::read(&path).expect("read");
-    let last_event = mcap::MessageStream::new(&bytes)
-        .expect("mcap")
-        .filter_map(Result::ok)
-        .filter(|m| m.channel.topic == "/events")
-        .map(|m| text(&m.data))
-        .find(|e| e.contains("interrupted"));
-    assert!(last_event.is_some(), "an `interrupted` event");
-    support::python_reads_recording(&path, ticks);
 }
 
 /// One channel's JSON messages, in order.
