@@ -11,13 +11,12 @@ use super::args::{Format, SimArgs};
 use super::failure::{Code, Failure, Outcome};
 use super::stdio;
 use super::{interrupt, load, outputs, table};
-use crate::control::ARRIVED_M;
 use crate::pipeline;
 use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
-use crate::run::simulate::{Pace, load_sag_m, simulate_trial};
+use crate::run::simulate::{Pace, load_sag_m, simulate_trial, unsettled_beyond_sag};
 use rayon::prelude::*;
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
@@ -115,7 +114,7 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
                     // A held load's weight sags the compliant tool by m·g/K: no cause for a
                     // warning. What is left beyond that is.
                     let sag = load_sag_m(trial.metrics.volume_cm3, &terrain, routine);
-                    if offset > ARRIVED_M + sag {
+                    if unsettled_beyond_sag(offset, sag) {
                         unsettled.push((offset, sag));
                     }
                 }

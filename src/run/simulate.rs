@@ -123,9 +123,28 @@ pub fn load_sag_m(volume_cm3: Option<f64>, terrain: &Terrain, routine: &Routine)
     }
 }
 
+/// Whether a trial that missed the settle check is still off its final pose by more than the
+/// check's 2 mm once its held load's sag is allowed for: the case worth a warning.
+pub fn unsettled_beyond_sag(offset_m: f64, sag_m: f64) -> bool {
+    offset_m > crate::control::ARRIVED_M + sag_m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// 2.7 mm off with a 2.6 mm sag is settled; 2.7 mm off with nothing held is not, nor
+    /// 4.7 mm with the same sag.
+    #[test]
+    fn only_what_the_sag_does_not_explain_is_unsettled() {
+        assert!(!unsettled_beyond_sag(2.7e-3, 2.6e-3));
+        assert!(unsettled_beyond_sag(2.7e-3, 0.0));
+        assert!(unsettled_beyond_sag(4.7e-3, 2.6e-3));
+        assert!(
+            !unsettled_beyond_sag(2.0e-3, 0.0),
+            "the check's own 2 mm is settled"
+        );
+    }
 
     /// 126 cm³ of 1,600 kg/m³ pebbles held by a 750 N/m spring sag 2.6 mm; nothing held, none.
     #[test]
