@@ -83,11 +83,12 @@ pub enum NodeKind {
     /// An optional part switched off.
     Off,
     Map(Map),
-    /// A named item, expanded: its kind (`controller`), name and fields.
+    /// A named item, expanded: its kind (`controller`), name and fields. The fields are
+    /// shared: every routine of a library takes the same cell, tool and controller.
     Item {
         kind: ItemKind,
         name: Rc<str>,
-        fields: Map,
+        fields: SharedMap,
     },
     Compare(CompareOp, Quantity),
     /// A value whose error was already reported; reading it reports nothing more.
@@ -134,6 +135,41 @@ impl Map {
     }
 }
 
+/// A [`Map`] shared by every tree that names the same item: copying it copies a pointer, and
+/// two copies compare equal without walking them. Changed copy-on-write.
+#[derive(Debug, Clone, Default)]
+pub struct SharedMap(Rc<Map>);
+
+impl SharedMap {
+    pub fn new(map: Map) -> Self {
+        SharedMap(Rc::new(map))
+    }
+
+    /// The map to change: this copy's own (cloned first if another tree shares it).
+    pub fn make_mut(&mut self) -> &mut Map {
+        Rc::make_mut(&mut self.0)
+    }
+
+    /// The map itself, cloned only if another tree shares it.
+    pub fn into_map(self) -> Map {
+        Rc::unwrap_or_clone(self.0)
+    }
+}
+
+impl std::ops::Deref for SharedMap {
+    type Target = Map;
+
+    fn deref(&self) -> &Map {
+        &self.0
+    }
+}
+
+impl PartialEq for SharedMap {
+    fn eq(&self, other: &Self) -> bool {
+        Rc::ptr_eq(&self.0, &other.0) || *self.0 == *other.0
+    }
+}
+
 impl Node {
     pub fn new(kind: NodeKind, span: Span) -> Self {
         Node { kind, span }
@@ -142,14 +178,16 @@ impl Node {
     /// The fields of a map or an item.
     pub fn fields(&self) -> Option<&Map> {
         match &self.kind {
-            NodeKind::Map(map) | NodeKind::Item { fields: map, .. } => Some(map),
+            NodeKind::Map(map) => Some(map),
+            NodeKind::Item { fields, .. } => Some(fields),
             _ => None,
         }
     }
 
     fn fields_mut(&mut self) -> Option<&mut Map> {
         match &mut self.kind {
-            NodeKind::Map(map) | NodeKind::Item { fields: map, .. } => Some(map),
+            NodeKind::Map(map) => Some(map),
+            NodeKind::Item { fields, .. } => Some(fields.make_mut()),
             _ => None,
         }
     }

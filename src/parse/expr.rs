@@ -13,13 +13,13 @@ use super::lexer::Token;
 use super::parser::Ctx;
 use super::print::expr_to_string;
 use super::recover::{Extra, TokenInput, skip_parens};
-use super::report::Custom;
+use super::report::{Custom, GrammarError};
 use crate::parse::ast::{BinaryOp, Expr, ExprKind, Ident, Path, Unit, UnitAtom};
 
 /// A plain identifier with its span.
-pub(super) fn ident<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn ident<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Ident, Extra<'t, 's>> + Clone {
+) -> impl Parser<'t, I, Ident, Extra<E>> + Clone {
     select! { Token::Ident(name) => name }
         .map_with(move |name: &str, e| Ident {
             name: name.to_string(),
@@ -30,9 +30,9 @@ pub(super) fn ident<'t, 's: 't, I: TokenInput<'t, 's>>(
 
 /// `a` or `a::b::c`. After a `::` a name is required; a missing one is reported and the path
 /// keeps the segments it has.
-pub(super) fn path<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn path<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Path, Extra<'t, 's>> + Clone {
+) -> impl Parser<'t, I, Path, Extra<E>> + Clone {
     let segment =
         just(Token::PathSep).ignore_then(ident(ctx).map(Some).recover_with(via_parser(empty().to(None))));
     ident(ctx)
@@ -45,9 +45,9 @@ pub(super) fn path<'t, 's: 't, I: TokenInput<'t, 's>>(
 
 /// An expression (a `sum`). Labelled "an expression", so a missing one reads "expected an
 /// expression" (a field value that could also be a block or `off` says "a value" instead).
-pub(super) fn expr<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn expr<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Expr, Extra<'t, 's>> + Clone {
+) -> impl Parser<'t, I, Expr, Extra<E>> + Clone {
     recursive(move |expr| {
         let literal = select! {
             Token::Number(text) => ExprKind::Number(text.parse().unwrap_or(f64::NAN)),
@@ -164,7 +164,9 @@ pub(super) fn expr<'t, 's: 't, I: TokenInput<'t, 's>>(
 /// `cm`, `N*m*s/rad`, `m/s^2`, `%`. A name followed by `:`, `{`, `=` or `::` is never a unit (it
 /// is the next field's key, or a path), so `{ a: 7 b: 2 }` reports the missing comma instead of
 /// reading `7 b`. A `*` or `/` continues the unit only before a unit name.
-fn unit<'t, 's: 't, I: TokenInput<'t, 's>>(ctx: Ctx) -> impl Parser<'t, I, Unit, Extra<'t, 's>> + Clone {
+fn unit<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    ctx: Ctx,
+) -> impl Parser<'t, I, Unit, Extra<E>> + Clone {
     let name = select! { Token::Ident(name) => name.to_string(), Token::Percent => "%".to_string() }
         .then_ignore(one_of([Token::Colon, Token::LBrace, Token::PathSep, Token::Eq]).not())
         .labelled("a unit");
@@ -218,10 +220,11 @@ fn unit<'t, 's: 't, I: TokenInput<'t, 's>>(ctx: Ctx) -> impl Parser<'t, I, Unit,
 /// After an operator the operand is required: a missing one becomes an error node, reported
 /// where it is missing, instead of backtracking to before the operator (which would blame the
 /// operator).
-fn required<'t, 's: 't, I, P>(ctx: Ctx, operand: P) -> impl Parser<'t, I, Expr, Extra<'t, 's>> + Clone
+fn required<'t, 's: 't, I, E, P>(ctx: Ctx, operand: P) -> impl Parser<'t, I, Expr, Extra<E>> + Clone
 where
     I: TokenInput<'t, 's>,
-    P: Parser<'t, I, Expr, Extra<'t, 's>> + Clone,
+    E: GrammarError<'t, 's, I>,
+    P: Parser<'t, I, Expr, Extra<E>> + Clone,
 {
     operand.recover_with(via_parser(
         empty().map_with(move |_, e| error_node(ctx, e.span())),

@@ -20,12 +20,26 @@ mod report;
 #[cfg(test)]
 mod tests;
 
+/// Runs `$grammar` with the error type `$error` over `$lexed` tokens: chumsky's
+/// `(Option<output>, Vec<error>)`. A macro, not a function: the grammar functions are generic
+/// over their token input, and the concrete input (a slice of the lexer's output mapped by a
+/// closure) has a type that cannot be written in a signature.
+macro_rules! run_grammar {
+    ($($grammar:ident)::+, $error:ty, $file:expr, $text:expr, $lexed:expr) => {{
+        let eoi = SimpleSpan::from($text.len()..$text.len());
+        let input = $lexed.tokens.as_slice().map(eoi, |(token, span)| (token, span));
+        $($grammar)::+::<_, $error>(Ctx { file: $file }).parse(input).into_output_errors()
+    }};
+}
+
 /// Lexes `$text`, guards it, runs `$grammar` over the tokens and gathers the diagnostics of all
-/// three in source order: `(Option<output>, Vec<Diagnostic>)`. A macro, not a function: the
-/// grammar functions are generic over their token input, and the concrete input (a slice of the
-/// lexer's output mapped by a closure) has a type that cannot be written in a signature.
+/// three in source order: `(Option<output>, Vec<Diagnostic>)`. The grammar runs first with the
+/// [`Quick`](report::Quick) error type, which keeps nothing; only if that pass fails does it
+/// run again with rich errors to word the report. Both passes are one grammar, so a file the
+/// quick pass accepts is one the rich pass accepts, with the same tree (a property test checks
+/// it on damaged files).
 macro_rules! parse_with {
-    ($grammar:path, $file:expr, $text:expr) => {{
+    ($($grammar:ident)::+, $file:expr, $text:expr) => {{
         let (file, text): (FileId, &str) = ($file, $text);
         let lexed = lexer::lex(file, text);
         let mut diagnostics = lexed.errors;
@@ -34,17 +48,18 @@ macro_rules! parse_with {
                 diagnostics.push(problem);
                 (None, tidy(diagnostics))
             }
-            None => {
-                let eoi = SimpleSpan::from(text.len()..text.len());
-                let input = lexed.tokens.as_slice().map(eoi, |(token, span)| (token, span));
-                let (output, errors) = $grammar(Ctx { file }).parse(input).into_output_errors();
-                diagnostics.extend(
-                    errors
-                        .into_iter()
-                        .filter_map(|error| report::to_diagnostic(file, error, lexed.unterminated)),
-                );
-                (output, tidy(diagnostics))
-            }
+            None => match run_grammar!($($grammar)::+, report::Quick, file, text, lexed) {
+                (Some(output), errors) if errors.is_empty() => (Some(output), tidy(diagnostics)),
+                _ => {
+                    let (output, errors) = run_grammar!($($grammar)::+, report::Error, file, text, lexed);
+                    diagnostics.extend(
+                        errors
+                            .into_iter()
+                            .filter_map(|error| report::to_diagnostic(file, error, lexed.unterminated)),
+                    );
+                    (output, tidy(diagnostics))
+                }
+            },
         }
     }};
 }
@@ -83,6 +98,19 @@ pub fn parse_value(file: FileId, text: &str) -> Result<ast::Value, Vec<Diagnosti
         (Some(value), diagnostics) if diagnostics.is_empty() => Ok(value),
         (_, diagnostics) => Err(diagnostics),
     }
+}
+
+/// Both passes of a file on their own, for the test that they agree: whether each found no
+/// error, and each one's tree.
+#[cfg(test)]
+fn parse_file_both_passes(file: FileId, text: &str) -> [(bool, Option<Vec<ast::Item>>); 2] {
+    let lexed = lexer::lex(file, text);
+    if guard::check(file, &lexed.tokens).is_some() {
+        return [(false, None), (false, None)];
+    }
+    let (quick, quick_errors) = run_grammar!(parser::file, report::Quick, file, text, lexed);
+    let (rich, rich_errors) = run_grammar!(parser::file, report::Error, file, text, lexed);
+    [(quick_errors.is_empty(), quick), (rich_errors.is_empty(), rich)]
 }
 
 /// Sorts diagnostics into source order and keeps one per position: when two recovery points

@@ -22,7 +22,7 @@ use super::recover::{
     Extra, IN_BLOCK, TO_SEMI, TokenInput, field_end, input_end, is_item_start, junk_field, junk_item,
     next_span, no_match, peek3, semicolon, skip_until, starts_value,
 };
-use super::report::{Custom, expected_found};
+use super::report::{Custom, GrammarError, expected_found};
 use crate::parse::ast::{Block, CompareOp, Definition, Expr, Field, Ident, Item, Let, Use, UseTarget, Value};
 use crate::source::{FileId, Span};
 
@@ -43,9 +43,9 @@ impl Ctx {
 }
 
 /// A whole file: items until the end; anything that starts no item is reported and skipped.
-pub(super) fn file<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn file<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Vec<Item>, Extra<'t, 's>> {
+) -> impl Parser<'t, I, Vec<Item>, Extra<E>> {
     let block = block(ctx, value(ctx)).boxed();
     choice((
         use_item(ctx),
@@ -60,9 +60,9 @@ pub(super) fn file<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// A value followed by the end of the input (the CLI's `--set key=VALUE`).
-pub(super) fn lone_value<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn lone_value<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Value, Extra<'t, 's>> {
+) -> impl Parser<'t, I, Value, Extra<E>> {
     value(ctx)
         .then_ignore(custom(|inp| {
             input_end(inp);
@@ -72,9 +72,9 @@ pub(super) fn lone_value<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// An expression followed by the end of the input (the CLI's `600 N/m`).
-pub(super) fn lone_expr<'t, 's: 't, I: TokenInput<'t, 's>>(
+pub(super) fn lone_expr<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Expr, Extra<'t, 's>> {
+) -> impl Parser<'t, I, Expr, Extra<E>> {
     expr(ctx)
         .then_ignore(custom(|inp| {
             input_end(inp);
@@ -84,7 +84,9 @@ pub(super) fn lone_expr<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// What may stand after `key:`: `off`, a block, `base { overrides }`, `<= expr`, or an expression.
-fn value<'t, 's: 't, I: TokenInput<'t, 's>>(ctx: Ctx) -> impl Parser<'t, I, Value, Extra<'t, 's>> + Clone {
+fn value<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    ctx: Ctx,
+) -> impl Parser<'t, I, Value, Extra<E>> + Clone {
     let expr = expr(ctx).boxed();
     recursive(move |value| {
         let block = block(ctx, value).boxed();
@@ -132,10 +134,11 @@ enum Close {
 }
 
 /// `{ field, field, }`. Never fails once the `{` is seen.
-fn block<'t, 's: 't, I, V>(ctx: Ctx, value: V) -> impl Parser<'t, I, Block, Extra<'t, 's>> + Clone
+fn block<'t, 's: 't, I, E, V>(ctx: Ctx, value: V) -> impl Parser<'t, I, Block, Extra<E>> + Clone
 where
     I: TokenInput<'t, 's>,
-    V: Parser<'t, I, Value, Extra<'t, 's>> + Clone + 't,
+    E: GrammarError<'t, 's, I>,
+    V: Parser<'t, I, Value, Extra<E>> + Clone + 't,
 {
     // A field never starts where an item does (`routine b {` after a missing `}`): the block
     // ends there and reports itself unclosed.
@@ -187,10 +190,11 @@ where
 }
 
 /// `key: value` or `key { ... }`, plus the `,` after it (see [`field_end`]).
-fn field<'t, 's: 't, I, V>(ctx: Ctx, value: V) -> impl Parser<'t, I, Field, Extra<'t, 's>> + Clone
+fn field<'t, 's: 't, I, E, V>(ctx: Ctx, value: V) -> impl Parser<'t, I, Field, Extra<E>> + Clone
 where
     I: TokenInput<'t, 's>,
-    V: Parser<'t, I, Value, Extra<'t, 's>> + Clone + 't,
+    E: GrammarError<'t, 's, I>,
+    V: Parser<'t, I, Value, Extra<E>> + Clone + 't,
 {
     let value = value
         .recover_with(via_parser(custom(move |inp| {
@@ -250,13 +254,11 @@ where
 
 /// `item` followed by its `;` (see [`semicolon`]); a missing one is reported just after the
 /// item.
-fn terminated<'t, 's: 't, I, O, P>(
-    item: P,
-    what: &'static str,
-) -> impl Parser<'t, I, O, Extra<'t, 's>> + Clone
+fn terminated<'t, 's: 't, I, E, O, P>(item: P, what: &'static str) -> impl Parser<'t, I, O, Extra<E>> + Clone
 where
     I: TokenInput<'t, 's>,
-    P: Parser<'t, I, O, Extra<'t, 's>> + Clone,
+    E: GrammarError<'t, 's, I>,
+    P: Parser<'t, I, O, Extra<E>> + Clone,
 {
     item.then(custom(move |inp| Ok(semicolon(inp, what))))
         .validate(|(item, missing), e, emitter| {
@@ -274,7 +276,8 @@ fn after(span: SimpleSpan) -> SimpleSpan {
 
 /// Skips the rest of a broken `use` or `let` (after its keyword): up to and including the next
 /// `;`, or up to the next item.
-fn skip_rest<'t, 's: 't, I: TokenInput<'t, 's>, O>() -> impl Parser<'t, I, Option<O>, Extra<'t, 's>> + Clone {
+fn skip_rest<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>, O>()
+-> impl Parser<'t, I, Option<O>, Extra<E>> + Clone {
     custom(|inp| {
         skip_until(inp, TO_SEMI);
         if inp.peek() == Some(Token::Semi) {
@@ -285,9 +288,9 @@ fn skip_rest<'t, 's: 't, I: TokenInput<'t, 's>, O>() -> impl Parser<'t, I, Optio
 }
 
 /// `use std::a::b [as c];` or `use "file.rhai" as name;`.
-fn use_item<'t, 's: 't, I: TokenInput<'t, 's>>(
+fn use_item<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Option<Item>, Extra<'t, 's>> + Clone {
+) -> impl Parser<'t, I, Option<Item>, Extra<E>> + Clone {
     // After `as` the name is required (reported where it is missing).
     let alias = just(Token::As).ignore_then(ident(ctx).map(Some).recover_with(via_parser(empty().to(None))));
     let file = select! { Token::Str(text) => text }
@@ -327,9 +330,9 @@ fn use_item<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// `let name = expr;`.
-fn let_item<'t, 's: 't, I: TokenInput<'t, 's>>(
+fn let_item<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
     ctx: Ctx,
-) -> impl Parser<'t, I, Option<Item>, Extra<'t, 's>> + Clone {
+) -> impl Parser<'t, I, Option<Item>, Extra<E>> + Clone {
     let value = expr(ctx).recover_with(via_parser(custom(move |inp| {
         let span = skip_until(inp, TO_SEMI);
         Ok(error_node(ctx, span))
@@ -350,10 +353,11 @@ fn let_item<'t, 's: 't, I: TokenInput<'t, 's>>(
 
 /// `KIND NAME [= BASE] [{ ... }] [;]`: needs a base or a block; `;` is required after a bare
 /// alias and optional after `}`.
-fn definition<'t, 's: 't, I, B>(ctx: Ctx, block: B) -> impl Parser<'t, I, Option<Item>, Extra<'t, 's>> + Clone
+fn definition<'t, 's: 't, I, E, B>(ctx: Ctx, block: B) -> impl Parser<'t, I, Option<Item>, Extra<E>> + Clone
 where
     I: TokenInput<'t, 's>,
-    B: Parser<'t, I, Block, Extra<'t, 's>> + Clone + 't,
+    E: GrammarError<'t, 's, I>,
+    B: Parser<'t, I, Block, Extra<E>> + Clone + 't,
 {
     let optional_semi = just(Token::Semi).or_not().ignored();
     let alias_end = custom(|inp| Ok(semicolon(inp, "an alias like `routine b = a`")));

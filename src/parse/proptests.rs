@@ -1,11 +1,12 @@
-//! Property tests of the parse stage: it never panics, its spans stay inside the text, and
-//! printing an expression and parsing it back gives the same tree.
+//! Property tests of the parse stage: it never panics, its spans stay inside the text, its
+//! quick pass accepts what its rich pass accepts, and printing an expression and parsing it
+//! back gives the same tree.
 
 use proptest::prelude::*;
 
 use super::ast::*;
 use super::tests::{LANGUAGE_EXAMPLE, shape, sx};
-use super::{expr_to_string, parse_expr, parse_file, parse_value};
+use super::{expr_to_string, parse_expr, parse_file, parse_file_both_passes, parse_value};
 use crate::source::FileId;
 use crate::source::Span;
 
@@ -243,6 +244,17 @@ proptest! {
     #[test]
     fn never_panics_on_a_damaged_example(text in mutated_example()) {
         check_spans(&text);
+    }
+
+    /// The quick pass (no error content) decides whether the rich pass runs, so it must accept
+    /// exactly the files the rich pass accepts, with the same tree.
+    #[test]
+    fn the_quick_pass_accepts_what_the_rich_pass_accepts(text in prop_oneof![mutated_example(), token_soup()]) {
+        let [(quick_clean, quick), (rich_clean, rich)] = parse_file_both_passes(F, &text);
+        prop_assert_eq!(quick_clean, rich_clean, "{}", text);
+        if rich_clean {
+            prop_assert_eq!(quick, rich);
+        }
     }
 
     #[test]

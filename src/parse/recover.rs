@@ -8,26 +8,27 @@
 //! and because skipping must never run past the start of the next item even when braces are
 //! unbalanced.
 
-use chumsky::error::RichPattern;
+use chumsky::DefaultExpected;
 use chumsky::input::{InputRef, ValueInput};
 use chumsky::label::LabelError;
 use chumsky::span::SimpleSpan;
 use chumsky::util::MaybeRef;
 
 use super::lexer::Token;
-use super::report::{Custom, Error, describe, expected_found};
+use super::report::{Custom, GrammarError, describe, expected_found};
 
-pub(super) type Extra<'t, 's> = chumsky::extra::Err<Error<'t, 's>>;
+/// The grammar's extra: its error type `E` (a [`GrammarError`]), nothing else.
+pub(super) type Extra<E> = chumsky::extra::Err<E>;
 
 /// The input the token parser runs on: lexer tokens with byte spans.
 pub(super) trait TokenInput<'t, 's: 't>: ValueInput<'t, Token = Token<'s>, Span = SimpleSpan> {}
 impl<'t, 's: 't, T: ValueInput<'t, Token = Token<'s>, Span = SimpleSpan>> TokenInput<'t, 's> for T {}
 
-pub(super) type Input<'t, 'p, 's, I> = InputRef<'t, 'p, I, Extra<'t, 's>>;
+pub(super) type Input<'t, 'p, I, E> = InputRef<'t, 'p, I, Extra<E>>;
 
 /// The next three tokens (`None` past the end), without consuming them.
-pub(super) fn peek3<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
+pub(super) fn peek3<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
 ) -> [Option<Token<'s>>; 3] {
     let start = inp.save();
     let out = [inp.next(), inp.next(), inp.next()];
@@ -36,7 +37,9 @@ pub(super) fn peek3<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// The span of the next token (an empty span at the end of the input).
-pub(super) fn next_span<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '_, 's, I>) -> SimpleSpan {
+pub(super) fn next_span<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) -> SimpleSpan {
     let start = inp.save();
     let before = inp.cursor();
     let _ = inp.next();
@@ -48,10 +51,12 @@ pub(super) fn next_span<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '
 /// The error a lookahead returns when it does not match: an empty "expected" set naming the
 /// token found, which merges harmlessly into the grammar's own errors at the same place (a
 /// custom message would win the merge and hide them).
-pub(super) fn no_match<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '_, 's, I>) -> Error<'t, 's> {
+pub(super) fn no_match<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) -> E {
     let span = next_span(inp);
     let found = inp.peek().map(MaybeRef::Val);
-    <Error<'t, 's> as LabelError<'t, I, RichPattern<'t, Token<'s>>>>::expected_found([], found, span)
+    <E as LabelError<'t, I, DefaultExpected<'t, Token<'s>>>>::expected_found([], found, span)
 }
 
 /// `use`, `let`, or `KIND NAME =` / `KIND NAME {`: where an item surely starts. Recovery never
@@ -124,8 +129,8 @@ pub(super) const TO_SEMI: Stops = Stops {
 
 /// Skips tokens, keeping track of `{}` and `()` nesting, up to (not including) a stop.
 /// Returns the skipped span (empty when nothing was skipped).
-pub(super) fn skip_until<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
+pub(super) fn skip_until<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
     stops: Stops,
 ) -> SimpleSpan {
     let before = inp.cursor();
@@ -185,7 +190,9 @@ fn junk_hint(tokens: &[Option<Token<'_>>; 3], in_block: bool) -> Option<String> 
 /// After a field's value: consumes the `,` (or a `;` used instead, with an error), reports a
 /// missing `,` before the next field, or reports and skips whatever junk follows the value.
 /// Never fails.
-pub(super) fn field_end<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '_, 's, I>) {
+pub(super) fn field_end<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) {
     let tokens = peek3(inp);
     match &tokens[0] {
         Some(Token::Comma) => inp.skip(),
@@ -225,8 +232,8 @@ pub(super) fn field_end<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '
 /// and skipped to it. A missing `;` (the next item or the end of the file follows) is returned,
 /// not emitted: the caller reports it just after the item's last token, where it belongs, as
 /// rustc does.
-pub(super) fn semicolon<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
+pub(super) fn semicolon<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
     what: &str,
 ) -> Option<Custom> {
     let tokens = peek3(inp);
@@ -260,7 +267,9 @@ pub(super) fn semicolon<'t, 's: 't, I: TokenInput<'t, 's>>(
 
 /// After a lone expression or value (the CLI's `parse_expr` / `parse_value`): anything but the
 /// end of the input is reported and skipped.
-pub(super) fn input_end<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '_, 's, I>) {
+pub(super) fn input_end<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) {
     let tokens = peek3(inp);
     if tokens[0].is_none() {
         return;
@@ -277,9 +286,9 @@ pub(super) fn input_end<'t, 's: 't, I: TokenInput<'t, 's>>(inp: &mut Input<'t, '
 /// A token in a block where a field should start (`{ , a: 1 }`, `{ 7 cm }`): reported and
 /// skipped to the next `,` (consumed), `}` or item. Fails, consuming nothing, at `}`, at the end
 /// and at an item start, which is where the field loop stops.
-pub(super) fn junk_field<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
-) -> Result<(), Error<'t, 's>> {
+pub(super) fn junk_field<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) -> Result<(), E> {
     let tokens = peek3(inp);
     let span = next_span(inp);
     if matches!(tokens[0], None | Some(Token::RBrace)) || is_item_start(&tokens) {
@@ -308,9 +317,9 @@ pub(super) fn junk_field<'t, 's: 't, I: TokenInput<'t, 's>>(
 }
 
 /// A token at the top level that starts no item: reported and skipped to the next item.
-pub(super) fn junk_item<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
-) -> Result<(), Error<'t, 's>> {
+pub(super) fn junk_item<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) -> Result<(), E> {
     let tokens = peek3(inp);
     let span = next_span(inp);
     let Some(first) = &tokens[0] else {
@@ -338,9 +347,9 @@ pub(super) fn junk_item<'t, 's: 't, I: TokenInput<'t, 's>>(
 /// (consuming nothing) at a `{`, `}`, `;`, item start or the end of input, which mean the `)` is
 /// missing. Iterative and allocation-free, unlike `nested_delimiters`, so deeply nested broken
 /// parentheses cost linear time per level rather than a recursive re-parse.
-pub(super) fn skip_parens<'t, 's: 't, I: TokenInput<'t, 's>>(
-    inp: &mut Input<'t, '_, 's, I>,
-) -> Result<SimpleSpan, Error<'t, 's>> {
+pub(super) fn skip_parens<'t, 's: 't, I: TokenInput<'t, 's>, E: GrammarError<'t, 's, I>>(
+    inp: &mut Input<'t, '_, I, E>,
+) -> Result<SimpleSpan, E> {
     let start = inp.save();
     let before = inp.cursor();
     let mut depth = 0usize;

@@ -6,15 +6,60 @@
 
 use std::fmt;
 
-use chumsky::error::{Rich, RichPattern, RichReason};
+use chumsky::DefaultExpected;
+use chumsky::error::{EmptyErr, Rich, RichPattern, RichReason};
+use chumsky::label::LabelError;
 use chumsky::span::SimpleSpan;
 
 use super::lexer::Token;
+use super::recover::TokenInput;
 use crate::diag::Diagnostic;
 use crate::source::{FileId, Span};
 
-/// The parser's error type: chumsky's [`Rich`] over tokens, with [`Custom`] messages.
+/// The parser's error type for reports: chumsky's [`Rich`] over tokens, with [`Custom`] messages.
 pub(super) type Error<'t, 's> = Rich<'t, Token<'s>, SimpleSpan, Custom>;
+
+/// The error type of the first pass: no content, only that the parse failed. Building and
+/// merging rich errors for every alternative tried is most of a parse's cost, and a file is
+/// almost always right; the rich pass runs only on a file whose quick pass failed.
+pub(super) type Quick = EmptyErr;
+
+/// What the grammar needs of its error type; implemented by [`Error`] and [`Quick`], so one
+/// grammar serves both passes and they cannot disagree on what parses.
+pub(super) trait GrammarError<'t, 's: 't, I: TokenInput<'t, 's>>:
+    chumsky::error::Error<'t, I>
+    + LabelError<'t, I, DefaultExpected<'t, Token<'s>>>
+    + LabelError<'t, I, &'static str>
+    + FromCustom
+    + 't
+{
+}
+
+impl<'t, 's: 't, I: TokenInput<'t, 's>, E> GrammarError<'t, 's, I> for E where
+    E: chumsky::error::Error<'t, I>
+        + LabelError<'t, I, DefaultExpected<'t, Token<'s>>>
+        + LabelError<'t, I, &'static str>
+        + FromCustom
+        + 't
+{
+}
+
+/// An error type a [`Custom`] message can become.
+pub(super) trait FromCustom {
+    fn from_custom(span: SimpleSpan, custom: Custom) -> Self;
+}
+
+impl FromCustom for Error<'_, '_> {
+    fn from_custom(span: SimpleSpan, custom: Custom) -> Self {
+        Rich::custom(span, custom)
+    }
+}
+
+impl FromCustom for Quick {
+    fn from_custom(_: SimpleSpan, _: Custom) -> Self {
+        EmptyErr::default()
+    }
+}
 
 /// A parser-made error: message, primary label and hints, as the [`Diagnostic`] will carry them.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -51,8 +96,8 @@ impl Custom {
     }
 
     /// As a chumsky error at `span`.
-    pub(super) fn at<'t, 's>(self, span: SimpleSpan) -> Error<'t, 's> {
-        Rich::custom(span, self)
+    pub(super) fn at<E: FromCustom>(self, span: SimpleSpan) -> E {
+        E::from_custom(span, self)
     }
 }
 

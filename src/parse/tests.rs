@@ -671,8 +671,8 @@ fn nesting_is_guarded() {
     assert!(parse_expr(F, &format!("{}1", "-".repeat(1000))).is_ok());
 }
 
-/// A 5,000-line file (the full example, renamed and repeated) parses cleanly. Release timing is
-/// reported by hand (about 16 ms); here only correctness, since debug timings mean little.
+/// A 5,000-line file (the full example, renamed and repeated) parses cleanly. Its speed is
+/// `cargo bench --bench pipeline`'s; here only correctness, since debug timings mean little.
 #[test]
 fn a_long_file_parses_cleanly() {
     let mut text = String::new();
@@ -684,4 +684,25 @@ fn a_long_file_parses_cleanly() {
     let (file, diagnostics) = parse_file(F, &text);
     assert!(diagnostics.is_empty());
     assert_eq!(file.items.len(), 8 * copy);
+}
+
+/// The two passes on the language example: both clean, the same tree; with one comma removed,
+/// both fail, and the file's report comes from the rich pass (it names what was expected).
+#[test]
+fn the_quick_and_rich_passes_agree_on_the_example() {
+    let [(quick_clean, quick), (rich_clean, rich)] = parse_file_both_passes(F, LANGUAGE_EXAMPLE);
+    assert!(quick_clean && rich_clean);
+    assert!(quick.as_ref().is_some_and(|items| items.len() == 8));
+    assert_eq!(quick, rich);
+
+    let broken = LANGUAGE_EXAMPLE.replacen("},", "}", 1);
+    let [(quick_clean, _), (rich_clean, _)] = parse_file_both_passes(F, &broken);
+    assert!(!quick_clean && !rich_clean);
+    let (_, diagnostics) = parse_file(F, &broken);
+    assert_eq!(diagnostics.len(), 1, "{diagnostics:?}");
+    assert!(
+        diagnostics[0].message.contains("expected `,`"),
+        "{}",
+        diagnostics[0].message
+    );
 }

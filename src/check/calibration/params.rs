@@ -229,7 +229,7 @@ pub(crate) mod tests {
             NodeKind::Item {
                 kind,
                 name: name.into(),
-                fields,
+                fields: crate::check::tree::SharedMap::new(fields),
             },
             Span::default(),
         )

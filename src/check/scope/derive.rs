@@ -4,7 +4,7 @@
 
 use super::ItemKind;
 use super::{CONTROLLER_TYPES, Lookup, ModuleId, Workspace};
-use crate::check::tree::{Map, Node, NodeKind, merge_onto};
+use crate::check::tree::{Map, Node, NodeKind, SharedMap, merge_onto};
 use crate::diag::Diagnostic;
 use crate::parse::ast;
 use std::rc::Rc;
@@ -62,8 +62,9 @@ impl Workspace {
             None => base,
         };
         let fields = match merged.kind {
-            NodeKind::Map(map) | NodeKind::Item { fields: map, .. } => map,
-            _ => Map::default(),
+            NodeKind::Map(map) => SharedMap::new(map),
+            NodeKind::Item { fields, .. } => fields,
+            _ => SharedMap::default(),
         };
         Some(Node::new(
             NodeKind::Item {
