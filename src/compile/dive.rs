@@ -418,4 +418,72 @@ mod tests {
         let refused = DivePath::new(&entry_points(&paper_routine()), 1e-9, 0.25);
         assert!(matches!(refused, Err(CompileError::DiveTooSharp { .. })));
     }
+
+    /// The speed plan's bend limits, on a dive fast enough for them to bind: a segment of the
+    /// curve goes no faster than the phase's speed, than v²κ ≤ a/2 allows (the normal
+    /// acceleration takes at most half the cell's), or than v·κ ≤ the cell's rate allows (the
+    /// tangent turns no faster than the scoop may pitch), with κ the largest curvature at the
+    /// interval's ends and middle; its tangential acceleration is what the circle |a| ≤ a_max
+    /// leaves after v²κ. The rate is set from the path's own curvatures so that each bend limit
+    /// binds somewhere (the test counts both), and the straight drag keeps the phase's speed.
+    #[test]
+    fn the_bend_limits_the_speed_where_the_dive_turns() {
+        let path = paper_path(0.5);
+        let curve = path.curve();
+        let bends: Vec<f64> = path
+            .table
+            .windows(2)
+            .map(|pair| {
+                let (a, b) = (pair[0].u, pair[1].u);
+                curve
+                    .curvature(a)
+                    .max(curve.curvature(b))
+                    .max(curve.curvature((a + b) / 2.0))
+            })
+            .collect();
+        let mut sorted = bends.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median_bend = sorted[sorted.len() / 2];
+        assert!(sorted[0] < median_bend && median_bend < sorted[sorted.len() - 1]);
+
+        let mut routine = paper_routine();
+        routine.penetrate.speed = 1.0;
+        let accel = routine.cell.linear_accel;
+        // Where κ = rate²/(a/2) the two bend limits are equal: put that at the median.
+        routine.cell.max_rate = (NORMAL_ACCEL_SHARE * accel * median_bend).sqrt();
+        let rate = routine.cell.max_rate;
+        // The whole path in the penetrate phase, so segment i is table interval i.
+        let segments = speed_plan(&routine, &path, path.length(), 1.0).unwrap();
+        assert_eq!(segments.len(), bends.len() + 1);
+
+        let (mut by_accel, mut by_rate) = (0, 0);
+        for (segment, &bend) in segments.iter().zip(&bends) {
+            let accel_limit = (NORMAL_ACCEL_SHARE * accel / bend).sqrt();
+            let rate_limit = rate / bend;
+            let expected = 1.0_f64.min(accel_limit).min(rate_limit);
+            assert!(
+                (segment.speed_limit - expected).abs() <= 1e-12 * expected,
+                "{segment:?} κ = {bend}"
+            );
+            assert!(
+                segment.speed_limit * segment.speed_limit * bend
+                    <= NORMAL_ACCEL_SHARE * accel * (1.0 + 1e-12)
+            );
+            assert!(segment.speed_limit * bend <= rate * (1.0 + 1e-12));
+            let normal = bend * segment.speed_limit * segment.speed_limit;
+            let circle = segment.accel * segment.accel + normal * normal;
+            assert!(
+                (circle - accel * accel).abs() <= 1e-12 * accel * accel,
+                "{segment:?}"
+            );
+            if accel_limit < rate_limit.min(1.0) {
+                by_accel += 1;
+            } else if rate_limit < accel_limit.min(1.0) {
+                by_rate += 1;
+            }
+        }
+        assert!(by_accel > 0 && by_rate > 0, "{by_accel} by v²κ, {by_rate} by v·κ");
+        let drag = segments.last().unwrap();
+        assert_eq!((drag.speed_limit, drag.accel), (1.0, accel));
+    }
 }
