@@ -5,7 +5,10 @@
 //! guard (`guard.rs`) bounds nesting and expression length, and a chumsky parser over the tokens
 //! (`parser.rs`, `expr.rs`) builds the tree. Parsing never stops at the first mistake: it
 //! recovers (`parser.rs` lists where) and returns a partial tree together with every error, so
-//! a technician sees all of a file's typos in one run.
+//! a technician sees all of a file's typos in one run. The grammar is generic over its error
+//! type and runs twice only on a file with a mistake: first with an error type that keeps
+//! nothing (most files parse, and building a rich error for every alternative tried was most
+//! of a parse's cost), then with chumsky's rich errors to word the report (`report.rs`).
 
 pub mod ast;
 mod expr;
