@@ -339,6 +339,32 @@ mod tests {
         }
     }
 
+    /// A short segment with a high limit between two slow ones is a triangle from the junction
+    /// speed v and back: it peaks where speeding up and slowing down meet, at √(v² + a·L)
+    /// (the mid-length speed of constant acceleration from v), not at its limit.
+    #[test]
+    fn a_short_fast_segment_between_slow_ones_peaks_at_the_triangle_speed() {
+        let (v, a, length) = (0.05, 0.5, 0.01);
+        let slow = PathSegment {
+            length: 0.1,
+            speed_limit: v,
+            accel: a,
+        };
+        let fast = PathSegment {
+            length,
+            speed_limit: 10.0,
+            accel: a,
+        };
+        let profile = SpeedProfile::along_path("dive", &[slow, fast, slow]).unwrap();
+        let triangle = (v * v + a * length).sqrt();
+        let peak = profile.peak_speed();
+        // Stretching to whole periods slows the motion by well under 0.1 %.
+        assert!(
+            (peak - triangle).abs() < 1e-3 * triangle,
+            "peak {peak}, triangle {triangle}"
+        );
+    }
+
     /// A trapezoid starts at 0, ends exactly at its length, and never exceeds speed or accel.
     #[test]
     fn trapezoid_reaches_its_end_within_its_bounds() {
