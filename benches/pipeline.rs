@@ -1,5 +1,5 @@
 //! Front-end benchmarks (`cargo bench --bench pipeline`): parse + check of a generated
-//! 5,000-line script, and compile + preflight of the paper's routine. Goals: under 50 ms and
+//! 5,000-line script, and compile + preflight of the paper's routine. Goals: under 15 ms and
 //! under 10 ms.
 
 use shovel::check::scope::Workspace;
