@@ -23,6 +23,7 @@ use std::time::{Duration, Instant};
 
 const ABLATION: &str = "scripts/paper/ablation.dig";
 const FAST: &str = "tests/fixtures/robot/fast.toml";
+const SLOW_DESCENT: &str = "tests/fixtures/robot/slow_descent.toml";
 /// The program's watchdog at the default 50 Hz, plus the one 2 ms cycle in which the controller
 /// sees the deadline pass (and a rounding margin: controller times are sums of 2 ms steps).
 const WATCHDOG_PERIOD_S: f64 = 1.0 / 50.0 + 0.002 + 1e-9;
@@ -44,10 +45,15 @@ fn emulator(ip: IpAddr, terrain: &str, seed: u64) -> EmulatorHandle {
 
 /// `shovel run FILE --robot IP --routine R --config fast.toml --json [--record PATH]`.
 fn run_command(ip: IpAddr, file: &str, routine: &str, record: Option<&Path>) -> Command {
+    run_with_config(ip, file, routine, FAST, record)
+}
+
+/// `run_command` with another settings file.
+fn run_with_config(ip: IpAddr, file: &str, routine: &str, config: &str, record: Option<&Path>) -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_shovel"));
     command
         .args(["run", file, "--robot", &ip.to_string(), "--routine", routine])
-        .args(["--config", FAST, "--json"])
+        .args(["--config", config, "--json"])
         .current_dir(support::repo())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped());
@@ -358,6 +364,36 @@ fn a_hangup_mid_routine_stops_the_arm_and_finalises_the_recording() {
         handle.status()
     );
     let (_, _, events) = read_back(&path);
+    assert!(events.iter().any(|e| e.contains("interrupted")), "{events:?}");
+    handle.shutdown();
+}
+
+#[cfg(unix)]
+#[test]
+/// Ctrl-C during the descent to the entry point: the descent's ticks up to the signal are in
+/// the recording (they are recorded as they stream; recorded after the descent, they were lost
+/// when it did not finish — and thousands of them pushed at once left the robot unanswered).
+fn an_interrupted_descent_is_recorded_up_to_the_signal() {
+    let ip = loopback(51);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp("interrupted-descent.mcap");
+    let child = run_with_config(ip, ABLATION, "raic_pds", SLOW_DESCENT, Some(&path))
+        .spawn()
+        .expect("start shovel");
+    assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
+    // The joint move took 2.9 s on a quiet machine, the hold takes 0.3 s, the descent 20 s:
+    // 6 s lands in the descent even with the emulator's clock stretched to half speed.
+    std::thread::sleep(Duration::from_secs(6));
+    signal(&child, "-INT");
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("descent"), "{}", text(&out.stderr));
+    let (counts, phases, events) = read_back(&path);
+    let ticks = counts.get("/tool").copied().unwrap_or(0);
+    // Some of the descent (500 ticks a second), and not the whole 20 s.
+    assert!((100..10_000).contains(&ticks), "{ticks} descent ticks: {counts:?}");
+    assert!(phases.iter().all(|p| p == "approach"), "{phases:?}");
+    assert_eq!(phases.len(), ticks);
     assert!(events.iter().any(|e| e.contains("interrupted")), "{events:?}");
     handle.shutdown();
 }

@@ -26,7 +26,8 @@ use crate::routine::{Cell, Tool};
 use nalgebra::Vector3;
 
 pub use super::status::{
-    ProgramState, RobotMode, RuntimeState, SafetyMode, StartRefused, Status, StopReason, UnlockTooEarly,
+    ProgramState, RobotMode, RuntimeState, SafetyMode, StartRefused, Status, StopReason, StopReport,
+    UnlockTooEarly,
 };
 pub use super::variables::{InputBank, Outputs};
 
@@ -87,6 +88,8 @@ pub struct Controller {
     stopped_at_s: Option<f64>,
     moved: bool,
     last_stop: Option<StopReason>,
+    /// The last program's end, until the emulator's loop has logged it.
+    unreported_stop: Option<StopReport>,
     flange: Pose,
     outputs: Outputs,
 }
@@ -117,11 +120,17 @@ impl Controller {
             stopped_at_s: None,
             moved: false,
             last_stop: None,
+            unreported_stop: None,
             flange,
             outputs: Outputs::default(),
         };
         controller.publish([0.0; 6], &[0.0; 6], &nalgebra::Vector6::zeros());
         controller
+    }
+
+    /// The last program's end if it has not been taken yet (each end is reported once).
+    pub fn take_stop_report(&mut self) -> Option<StopReport> {
+        self.unreported_stop.take()
     }
 
     /// Controller time (s since start).
@@ -206,6 +215,11 @@ impl Controller {
         }
         self.program_state = ProgramState::Stopped;
         self.last_stop = Some(reason);
+        self.unreported_stop = Some(StopReport {
+            reason,
+            at_s: self.time_s(),
+            silence_s: None,
+        });
         self.stopped_at_s = Some(self.time_s());
         self.rested_at_s = None;
         match deceleration {
@@ -333,9 +347,13 @@ impl Controller {
             let writes = inputs.int_writes[watchdog.register];
             match program.seen_writes {
                 Some(seen) if seen == writes => {
-                    if now - program.last_write_s > 1.0 / watchdog.frequency_hz + 1e-9 {
+                    let (silence, period) = (now - program.last_write_s, 1.0 / watchdog.frequency_hz);
+                    if silence > period + 1e-9 {
                         let deceleration = program.settings.stop_deceleration_rad_per_s2;
                         self.end_program(StopReason::Watchdog, Some(deceleration));
+                        if let Some(report) = self.unreported_stop.as_mut() {
+                            report.silence_s = Some((silence, period));
+                        }
                         return;
                     }
                 }

@@ -135,6 +135,62 @@ fn the_watchdog_stops_the_arm_when_inputs_stop() {
     assert_eq!(c.outputs().int_registers[24], 3);
 }
 
+/// The emulator's log says why a program ended, once: for the watchdog, how long its register
+/// went unwritten against its period (the first cycle past the period: 20 ms + one cycle).
+#[test]
+fn a_program_stopped_by_the_watchdog_is_reported_once_with_its_silence() {
+    let mut c = controller();
+    let mut bank = InputBank::default();
+    c.start_program(ProgramSettings {
+        watchdog: Some(Watchdog {
+            register: 25,
+            frequency_hz: 50.0,
+        }),
+        ..ProgramSettings::default()
+    })
+    .expect("starts");
+    for k in 1..=100 {
+        send(&mut bank, 1, k, &HOME);
+        c.cycle(&bank);
+        assert_eq!(c.take_stop_report(), None, "running at cycle {k}");
+    }
+    let mut report = None;
+    for _ in 0..50 {
+        c.cycle(&bank);
+        if let Some(r) = c.take_stop_report() {
+            assert!(report.is_none(), "reported twice");
+            report = Some(r);
+        }
+    }
+    let report = report.expect("the watchdog's stop is reported");
+    assert_eq!(report.reason, StopReason::Watchdog);
+    let (silence, period) = report.silence_s.expect("the watchdog says how long it waited");
+    assert!((period - 0.020).abs() < 1e-12);
+    assert!((silence - (0.020 + CYCLE_S)).abs() < 1e-9, "silence {silence}");
+    assert_eq!(
+        report.to_string(),
+        format!(
+            "the program stopped at t = {:.3} s: the RTDE watchdog (its input register was not written in time) — no write for 22 ms, the watchdog's period is 20 ms",
+            report.at_s
+        )
+    );
+}
+
+/// A STOP command's end is reported as such, with no silence.
+#[test]
+fn a_program_ended_by_its_stop_command_is_reported_as_that() {
+    let mut c = controller();
+    let mut bank = InputBank::default();
+    c.start_program(no_watchdog()).expect("starts");
+    send(&mut bank, 1, 1, &HOME);
+    c.cycle(&bank);
+    send(&mut bank, 2, 2, &HOME);
+    c.cycle(&bank);
+    let report = c.take_stop_report().expect("the stop is reported");
+    assert_eq!((report.reason, report.silence_s), (StopReason::Command, None));
+    assert_eq!(c.take_stop_report(), None);
+}
+
 #[test]
 fn the_watchdog_counts_writes_not_changes() {
     let mut c = controller();

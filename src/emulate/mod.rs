@@ -13,7 +13,7 @@ pub mod script;
 pub mod status;
 pub mod variables;
 
-pub use status::{ProgramState, RuntimeState, SafetyMode, Status, StopReason};
+pub use status::{ProgramState, RuntimeState, SafetyMode, Status, StopReason, StopReport};
 
 use crate::backend::sim::{Air, Medium};
 use crate::routine::{Cell, Tool};
@@ -251,7 +251,7 @@ fn run_controller(shared: &Shared) {
             deadline = now;
         }
         deadline += period;
-        {
+        let stopped = {
             let mut core = shared.lock();
             let Core {
                 controller,
@@ -261,8 +261,12 @@ fn run_controller(shared: &Shared) {
             } = &mut *core;
             controller.cycle(inputs);
             *cycles += 1;
-        }
+            controller.take_stop_report()
+        };
         shared.cycle_done.notify_all();
+        if let Some(report) = stopped {
+            log(&report.to_string());
+        }
     }
 }
 

@@ -53,6 +53,50 @@ pub enum StopReason {
     Dashboard,
 }
 
+impl StopReason {
+    /// What stopped the program, as the emulator's log says it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::Command => "its STOP command",
+            StopReason::Watchdog => "the RTDE watchdog (its input register was not written in time)",
+            StopReason::ProtectiveStop => "a protective stop",
+            StopReason::EmergencyStop => "an emergency stop",
+            StopReason::Dashboard => "the dashboard (stop, power off or a newly uploaded program)",
+        }
+    }
+}
+
+/// A program's end, once, for the emulator's log: why, when, and for the watchdog how long the
+/// inputs had been silent against its period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopReport {
+    pub reason: StopReason,
+    /// Controller time of the stop (s).
+    pub at_s: f64,
+    /// For the watchdog: time since the last write of its register, and its period (s).
+    pub silence_s: Option<(f64, f64)>,
+}
+
+impl std::fmt::Display for StopReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the program stopped at t = {:.3} s: {}",
+            self.at_s,
+            self.reason.describe()
+        )?;
+        if let Some((silence, period)) = self.silence_s {
+            write!(
+                f,
+                " — no write for {:.0} ms, the watchdog's period is {:.0} ms",
+                silence * 1e3,
+                period * 1e3
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// Why a program could not start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum StartRefused {

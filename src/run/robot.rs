@@ -262,34 +262,34 @@ fn approach_entry(
             ),
         );
     }
+    // Each descent tick is recorded as it streams: recorded in one go afterwards, thousands of
+    // ticks left the robot unanswered for longer than its watchdog's period.
     let targets: Vec<_> = approach.descent.iter().map(|(_, q)| *q).collect();
+    let mut plan = approach.descent.iter().map(|(pose, _)| *pose);
     let mut tick = 0u64;
-    let poses = &approach.descent;
-    let mut scoop_poses = Vec::with_capacity(poses.len());
-    backend
-        .stream(&targets, interrupt, |state, wrench, _| {
-            scoop_poses.push((state.q, state.qd, *wrench));
-        })
-        .map_err(|e| ("the descent to the entry point", e))?;
+    let streamed = backend.stream(&targets, interrupt, |state, measured, wrench| {
+        let (Some(r), Some(pose)) = (recorder.as_mut(), plan.next()) else {
+            return;
+        };
+        r.tick(&TickRecord {
+            tick,
+            plan: pose,
+            attractor: pose,
+            tool: pose,
+            measured: *measured,
+            wrench: *wrench,
+            feedforward: [1.0; 6],
+            feedback: [1.0; 6],
+            joints: state.q,
+            joint_velocity: state.qd,
+            phase: Stage::Approach,
+        });
+        tick += 1;
+    });
     if let Some(r) = recorder {
-        for ((pose, _), (q, qd, wrench)) in poses.iter().zip(&scoop_poses) {
-            r.tick(&TickRecord {
-                tick,
-                plan: *pose,
-                attractor: *pose,
-                tool: *pose,
-                measured: backend.scoop_pose(q),
-                wrench: *wrench,
-                feedforward: [1.0; 6],
-                feedback: [1.0; 6],
-                joints: *q,
-                joint_velocity: *qd,
-                phase: Stage::Approach,
-            });
-            tick += 1;
-        }
         r.start_at(tick);
     }
+    streamed.map_err(|e| ("the descent to the entry point", e))?;
     let hold = vec![backend.target(); settle_ticks.max(1)];
     backend
         .stream(&hold, interrupt, |_, _, _| {})

@@ -127,21 +127,23 @@ impl Ur5eBackend {
         }
     }
 
-    /// Streams `targets`, one per state package; `each` sees every package, the wrench the
-    /// loop would use and the target answered to it (the approach's recording).
+    /// Streams `targets`, one per state package; `each` sees every package, the measured scoop
+    /// pose and the wrench the loop would use (the approach's recording). `each` runs between a
+    /// package and its answer, so it must be quick: work done after the stream, between two
+    /// streams, is time in which nothing answers the robot and its watchdog runs down.
     pub fn stream(
         &mut self,
         targets: &[Joints],
         interrupt: &AtomicBool,
-        mut each: impl FnMut(&RobotState, &Vector6<f64>, &Joints),
+        mut each: impl FnMut(&RobotState, &Pose, &Vector6<f64>),
     ) -> Result<(), Ur5eError> {
         for target in targets {
             let state = self.receive_moving()?;
             if interrupt.load(Ordering::Relaxed) {
                 return Err(Ur5eError::Interrupted);
             }
-            let (_, wrench) = self.pose_and_wrench(&state);
-            each(&state, &wrench, target);
+            let (measured, wrench) = self.pose_and_wrench(&state);
+            each(&state, &measured, &wrench);
             self.link.send(Command::Servo, target)?;
             self.target = *target;
         }
