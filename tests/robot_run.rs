@@ -144,6 +144,22 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
         .expect("run shovel");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let robot = metrics(&out);
+    // Before anything moved, the run said what real-time scheduling its loop got (granted or
+    // refused, depending on the machine), and the recording says the same.
+    let stderr = text(&out.stderr);
+    let first = stderr.lines().next().unwrap_or("");
+    assert!(
+        first.starts_with("real-time: SCHED_FIFO priority 80")
+            || first.starts_with("warning: real-time: SCHED_FIFO refused"),
+        "{stderr}"
+    );
+    let (_, _, events) = read_back(&path);
+    assert!(
+        events
+            .iter()
+            .any(|e| first.ends_with(e.as_str()) && e.starts_with("real-time:")),
+        "{first} / {events:?}"
+    );
 
     let sim = simulated("raic_pds", "pebbles");
 
@@ -391,7 +407,10 @@ fn an_interrupted_descent_is_recorded_up_to_the_signal() {
     let (counts, phases, events) = read_back(&path);
     let ticks = counts.get("/tool").copied().unwrap_or(0);
     // Some of the descent (500 ticks a second), and not the whole 20 s.
-    assert!((100..10_000).contains(&ticks), "{ticks} descent ticks: {counts:?}");
+    assert!(
+        (100..10_000).contains(&ticks),
+        "{ticks} descent ticks: {counts:?}"
+    );
     assert!(phases.iter().all(|p| p == "approach"), "{phases:?}");
     assert_eq!(phases.len(), ticks);
     assert!(events.iter().any(|e| e.contains("interrupted")), "{events:?}");

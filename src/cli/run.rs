@@ -50,6 +50,13 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
         config: &config,
         record,
         interrupt: &interrupt,
+        announce: &|granted| {
+            if granted.complete() {
+                stdio::eprintln(granted.to_string());
+            } else {
+                stdio::eprintln(format!("warning: {granted}"));
+            }
+        },
     };
     match run_on_robot(&robot_request) {
         Ok(trial) => report(&trial, request),

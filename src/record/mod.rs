@@ -29,7 +29,8 @@
 //!
 //! Nothing is ever dropped: when the ring is full (the writer has fallen ~8 s of robot time
 //! behind, or a simulation outruns it), [`Recorder::tick`] waits for room — spinning, then
-//! yielding — rather than losing data. On the robot at 500 Hz the writer keeps up with a wide
+//! yielding, then sleeping 50 µs at a time (a real-time loop's yield would not let the writer
+//! run on its CPU) — rather than losing data. On the robot at 500 Hz the writer keeps up with a wide
 //! margin (see the throughput test in `tests/recording.rs`); a simulation is paced by it.
 
 mod channel;
@@ -319,11 +320,15 @@ impl Recorder {
                         return;
                     }
                     item = back;
-                    if spins < 100 {
-                        spins += 1;
+                    spins = spins.saturating_add(1);
+                    if spins <= 100 {
                         std::hint::spin_loop();
-                    } else {
+                    } else if spins <= 1_000 {
                         std::thread::yield_now();
+                    } else {
+                        // A real-time loop's yield gives no core to the writer (normal
+                        // priority) on the same CPU; a short sleep does.
+                        std::thread::sleep(std::time::Duration::from_micros(50));
                     }
                 }
             }

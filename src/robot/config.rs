@@ -26,6 +26,7 @@ pub struct RobotConfig {
     pub wrench: WrenchSettings,
     pub approach: Approach,
     pub link: Link,
+    pub realtime: Realtime,
 }
 
 /// TCP ports on the controller (UR's fixed defaults; change them only behind a port forward).
@@ -100,6 +101,34 @@ impl Default for Approach {
             joint_speed_rad_s: 0.5,
             descent_speed_m_s: 0.01,
             settle_s: 0.5,
+        }
+    }
+}
+
+/// The 500 Hz loop's thread, as UR's own client library sets it up (ur_rtde's control interface
+/// asks for SCHED_FIFO at priority 80–90): real-time scheduling so other work on the PC cannot
+/// delay a command, memory locked so no page fault can. If the system refuses, the run warns
+/// and goes on at normal priority (docs/data.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Realtime {
+    /// Ask for any of it; `false` runs the loop as an ordinary thread.
+    pub enabled: bool,
+    /// SCHED_FIFO priority, 1–99.
+    pub priority: u32,
+    /// `mlockall` of the pages mapped when the run starts (the loop allocates nothing later).
+    pub lock_memory: bool,
+    /// Pin the loop's thread to this CPU (0-based); absent: not pinned.
+    pub cpu: Option<u32>,
+}
+
+impl Default for Realtime {
+    fn default() -> Self {
+        Realtime {
+            enabled: true,
+            priority: 80,
+            lock_memory: true,
+            cpu: None,
         }
     }
 }
@@ -312,6 +341,17 @@ impl RobotConfig {
             60000.0,
             "ms",
         );
+        check(
+            "realtime",
+            "priority",
+            f64::from(self.realtime.priority),
+            1.0,
+            99.0,
+            "",
+        );
+        if let Some(cpu) = self.realtime.cpu {
+            check("realtime", "cpu", f64::from(cpu), 0.0, 1023.0, "");
+        }
         problems.dedup();
         problems
     }

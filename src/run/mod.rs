@@ -6,6 +6,7 @@
 
 pub mod metrics;
 pub mod progress;
+pub mod realtime;
 pub mod robot;
 pub mod simulate;
 

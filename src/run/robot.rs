@@ -23,6 +23,7 @@ use crate::robot::config::RobotConfig;
 use crate::robot::program::program;
 use crate::robot::wrench::WrenchFilter;
 use crate::routine::Routine;
+use crate::run::realtime::{Granted, make_realtime};
 use crate::trajectory::DT;
 use nalgebra::Vector6;
 use std::net::{SocketAddr, ToSocketAddrs};
@@ -39,6 +40,8 @@ pub struct RobotRequest<'a> {
     /// Where to record, and what the recording's metadata says.
     pub record: Option<(&'a Path, RunInfo)>,
     pub interrupt: &'a AtomicBool,
+    /// Told what real-time scheduling the loop's thread got, before anything moves.
+    pub announce: &'a dyn Fn(&Granted),
 }
 
 /// A routine that ran (to its end or to a stop the loop handled).
@@ -175,6 +178,18 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     };
     if let Some(r) = recorder.as_mut() {
         r.event(0, Level::Info, format!("robot at {}: {report}", request.host));
+    }
+    // After the recorder's writer started, so that only this thread (the loop's) is real-time;
+    // the guard puts it back when the run ends, however it ends.
+    let realtime = make_realtime(&config.realtime);
+    (request.announce)(realtime.granted());
+    if let Some(r) = recorder.as_mut() {
+        let level = if realtime.granted().complete() {
+            Level::Info
+        } else {
+            Level::Warning
+        };
+        r.event(0, level, realtime.granted().to_string());
     }
     let script = resolve(request.host, config.ports.script)?;
     upload(script, &program(&config.servo), config.link.connect_timeout()).map_err(RobotError::Upload)?;
