@@ -212,6 +212,11 @@ pub struct Cell {
     /// Joint position limit |q_i| (rad) and speed limit |q̇_i| (rad/s).
     pub joint_limit: f64,
     pub joint_speed: f64,
+    /// The arm's parked joints, clear of the box: where `shovel robot home` brings it (rad).
+    pub home: [f64; 6],
+    /// How far above the box's surface the scoop's cutting edge and the flange rise, straight up,
+    /// before any joint move (m).
+    pub clearance: f64,
 }
 
 impl Cell {

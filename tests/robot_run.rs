@@ -63,6 +63,36 @@ fn run_with_config(ip: IpAddr, file: &str, routine: &str, config: &str, record: 
     command
 }
 
+/// `shovel robot SUBCOMMAND IP ARGS...`.
+fn robot_command(subcommand: &str, ip: IpAddr, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(["robot", subcommand, &ip.to_string()])
+        .args(args)
+        .current_dir(support::repo())
+        .output()
+        .expect("run shovel robot")
+}
+
+/// How far the emulated arm's scoop (the stdlib's, on the stdlib's cell) is below the cell's
+/// clearance height: 0 when its edge and flange are at or above it.
+fn below_clearance(joints: &[f64; 6]) -> f64 {
+    let (cell, tool) = shovel::check::equipment::default_equipment().expect("the stdlib's equipment");
+    shovel::robot::retract::rise_needed(joints, &tool, &cell)
+}
+
+/// After a refusal: the emulated arm never moved and no command package reached it (a
+/// moment's wait, so a late one would be seen). Returns the status for further checks.
+fn never_moved(handle: &EmulatorHandle) -> shovel::emulate::Status {
+    std::thread::sleep(Duration::from_millis(100));
+    let status = handle.status();
+    assert!(!status.moved, "{status:?}");
+    assert!(
+        status.last_input_write_s.is_none(),
+        "no command was sent: {status:?}"
+    );
+    status
+}
+
 fn metrics(out: &Output) -> serde_json::Value {
     let stdout = text(&out.stdout);
     let line = stdout
@@ -242,12 +272,36 @@ fn a_protective_stop_mid_routine_exits_3_with_a_complete_recording() {
         format!("{:?}", status.safety).contains("Protective"),
         "{status:?}"
     );
+    // No retract into a protective stop: the robot does not allow motion, and the run says how
+    // to recover.
+    assert!(stderr.contains("shovel robot unlock HOST"), "{stderr}");
+    assert!(stderr.contains("the scoop was not retracted"), "{stderr}");
     let (_, phases, events) = read_back(&path);
     assert!(
         phases.iter().any(|p| p == "penetrate"),
         "the routine was recorded"
     );
     assert!(events.iter().any(|e| e.contains("metrics")), "{events:?}");
+    assert!(events.iter().any(|e| e.contains("not retracted")), "{events:?}");
+
+    // `robot home` refuses a protective stop without sending anything, and names the way out.
+    let stopped_at = handle.status().joints;
+    let home = robot_command("home", ip, &["--config", FAST]);
+    let home_err = text(&home.stderr);
+    assert_eq!(home.status.code(), Some(3), "{home_err}");
+    assert!(home_err.contains("PROTECTIVE_STOP"), "{home_err}");
+    assert!(home_err.contains("shovel robot unlock HOST"), "{home_err}");
+    assert!(home_err.contains("the arm did not move"), "{home_err}");
+    assert_eq!(handle.status().joints, stopped_at);
+    // The controller refuses an unlock within 5 s of the stop, and `unlock` says so in its words.
+    let early = robot_command("unlock", ip, &[]);
+    assert_eq!(early.status.code(), Some(3), "{}", text(&early.stderr));
+    assert!(
+        text(&early.stderr).contains("Cannot unlock protective stop until 5s after occurrence"),
+        "{}",
+        text(&early.stderr)
+    );
+    assert!(format!("{:?}", handle.status().safety).contains("Protective"));
     handle.shutdown();
 }
 
@@ -311,6 +365,41 @@ fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
         WATCHDOG_PERIOD_S * 1e3
     );
     assert!(status.joint_velocity.iter().all(|v| v.abs() < 1e-9), "{status:?}");
+
+    // The arm is stranded mid-cut, the scoop in the terrain: `robot status` says so, and
+    // `robot home` rises straight out of the box, then parks the arm at the cell's home joints.
+    let stranded = below_clearance(&status.joints);
+    assert!(
+        stranded > 0.05,
+        "the scoop is {stranded} m below the clearance height"
+    );
+    let report = robot_command("status", ip, &["--format", "json"]);
+    assert_eq!(report.status.code(), Some(0), "{}", text(&report.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&report.stdout).expect("JSON");
+    let reported = report["below_clearance_m"].as_f64().expect("below_clearance_m");
+    assert!((reported - stranded).abs() < 1e-6, "{report}");
+    let home = robot_command(
+        "home",
+        ip,
+        &["--config", FAST, "--script", ABLATION, "--routine", "raic_pds"],
+    );
+    let said = text(&home.stdout);
+    assert_eq!(home.status.code(), Some(0), "{}", text(&home.stderr));
+    assert!(
+        said.starts_with(&format!("home: rose {:.1} cm straight up", stranded * 100.0)),
+        "{said}"
+    );
+    assert!(
+        wait_for(Duration::from_secs(3), || handle.status().rested_at_s.is_some()),
+        "{:?}",
+        handle.status()
+    );
+    let parked = handle.status();
+    assert!(
+        shovel::robot::ur5e::joint_distance(&parked.joints, &HOME) < 1e-3,
+        "{parked:?}"
+    );
+    assert_eq!(parked.last_stop, Some(StopReason::Command), "{parked:?}");
     handle.shutdown();
 }
 
@@ -379,8 +468,57 @@ fn a_hangup_mid_routine_stops_the_arm_and_finalises_the_recording() {
         "{:?}",
         handle.status()
     );
+    // Then the scoop rose straight out of the terrain, so the next routine can start.
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("the scoop rose"), "{stderr}");
+    let joints = handle.status().joints;
+    assert!(below_clearance(&joints) < 1e-3, "{joints:?}");
     let (_, _, events) = read_back(&path);
     assert!(events.iter().any(|e| e.contains("interrupted")), "{events:?}");
+    assert!(events.iter().any(|e| e.contains("the scoop rose")), "{events:?}");
+    handle.shutdown();
+}
+
+#[test]
+/// The arm is never stranded between routines: two runs against one emulator, no restart, each
+/// ending with the scoop clear of the box (risen if it had to).
+fn two_routines_run_back_to_back_against_one_emulator() {
+    let ip = loopback(52);
+    let handle = emulator(ip, "pebbles", 0);
+    for run in 1..=2 {
+        let out = run_command(ip, "scripts/tutorial/01_first_scoop.dig", "first_scoop", None)
+            .output()
+            .expect("run shovel");
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "run {run}: {stderr}");
+        assert_eq!(metrics(&out)["completion"].as_f64(), Some(100.0), "run {run}");
+        assert!(stderr.contains("retract: the scoop"), "run {run}: {stderr}");
+        let joints = handle.status().joints;
+        assert!(below_clearance(&joints) < 1e-3, "run {run}: {joints:?}");
+    }
+    handle.shutdown();
+}
+
+#[test]
+/// A home the cell's own joint limit forbids is refused before anything is sent.
+fn a_move_home_preflight_refuses_exits_1_and_the_arm_never_moves() {
+    let ip = loopback(53);
+    let handle = emulator(ip, "pebbles", 0);
+    let out = robot_command(
+        "home",
+        ip,
+        &["--script", "tests/fixtures/robot/home_beyond_limit.dig"],
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("preflight refuses the move home"), "{stderr}");
+    assert!(stderr.contains("joint 1 would reach"), "{stderr}");
+    assert!(
+        stderr.contains("during the move home, beyond ±3.316 rad"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("the arm did not move"), "{stderr}");
+    never_moved(&handle);
     handle.shutdown();
 }
 
@@ -437,17 +575,11 @@ fn a_routine_preflight_refuses_exits_1_and_the_arm_never_moves() {
         "{stderr}"
     );
     assert!(
-        stderr.contains("unreachable.dig:11:9"),
+        stderr.contains("unreachable.dig:12:9"),
         "names the routine: {stderr}"
     );
     assert!(stderr.contains("did not move"), "{stderr}");
-    std::thread::sleep(Duration::from_millis(100));
-    let status = handle.status();
-    assert!(!status.moved, "{status:?}");
-    assert!(
-        status.last_input_write_s.is_none(),
-        "no command was sent: {status:?}"
-    );
+    let status = never_moved(&handle);
     assert!(
         format!("{:?}", status.runtime_state).contains("Stopped"),
         "no program was started: {status:?}"

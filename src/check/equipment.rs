@@ -88,6 +88,17 @@ pub fn read_tool(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Tool> {
     })
 }
 
+/// The cell and tool a routine gets when it names none (`std::defaults::routine`): what the
+/// robot commands that run no routine (`shovel robot status`, `home`) assume without a script.
+pub fn default_equipment() -> Option<(Cell, Tool)> {
+    let mut ws = Workspace::new();
+    let defaults = ws.routine_defaults().clone();
+    let mut diags = Vec::new();
+    let cell = defaults.get("cell").and_then(|n| read_cell(n, &mut diags));
+    let tool = defaults.get("tool").and_then(|n| read_tool(n, &mut diags));
+    Some((cell?, tool?)).filter(|_| diags.is_empty())
+}
+
 pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
     let (name, map) = item_parts(node);
     let map = map?;
@@ -169,8 +180,21 @@ pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
         g.finish(diags);
         Some((limit?, speed?))
     });
+    let park = f.block("park", diags).and_then(|(m, span)| {
+        let mut g = Fields::new(owner("park"), m, span);
+        let home = g.joints("home", diags);
+        let clearance = g.quantity(
+            "clearance",
+            Dim::LENGTH,
+            &[Bound::Above(0.0), Bound::AtMost(0.5)],
+            diags,
+        );
+        g.finish(diags);
+        Some((home?, clearance?))
+    });
     f.finish(diags);
     let (box_min, box_max) = terrain_box?;
+    let (home, clearance) = park?;
     let limits = limits?;
     let (max_speed, max_rate) = speed?;
     let (linear_accel, angular_accel) = accel?;
@@ -186,5 +210,7 @@ pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
         angular_accel,
         joint_limit,
         joint_speed,
+        home,
+        clearance,
     })
 }

@@ -244,6 +244,13 @@ impl<'a> Fields<'a> {
         Some(Vector3::new(values[0], values[1], values[2]))
     }
 
+    /// The six joint angles of a UR5e `(q1, …, q6)` (rad).
+    pub fn joints(&mut self, key: &'a str, diags: &mut Vec<Diagnostic>) -> Option<[f64; 6]> {
+        let example = "(0 deg, -90 deg, 90 deg, -90 deg, -90 deg, 0 deg)";
+        let values = self.tuple(key, Dim::ANGLE, (6, "(q1, q2, q3, q4, q5, q6)", example), diags)?;
+        Some(std::array::from_fn(|j| values[j]))
+    }
+
     /// A point `(x, z)` in a vertical plane, of dimension `dim`.
     pub fn point_xz(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector2<f64>> {
         let values = self.tuple(key, dim, (2, "(x, z)", "(0.55 m, -0.18 m)"), diags)?;

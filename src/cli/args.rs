@@ -76,6 +76,9 @@ pub enum Command {
     /// Work with recordings: salvage one cut short, or export its channels as CSV tables.
     #[command(after_help = examples::RECORD)]
     Record(RecordArgs),
+    /// The robot between routines: its state, the move home, the protective-stop unlock.
+    #[command(after_help = examples::ROBOT)]
+    Robot(RobotArgs),
 }
 
 /// `shovel check`.
@@ -394,6 +397,64 @@ pub enum RecordCommand {
     },
 }
 
+/// `shovel robot`.
+#[derive(Debug, clap::Args)]
+pub struct RobotArgs {
+    #[command(subcommand)]
+    pub command: RobotCommand,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum RobotCommand {
+    /// Read one state package over RTDE — modes, program, joints, the scoop's pose, the raw
+    /// force/torque — and how far the scoop is below the cell's clearance height. Sends nothing.
+    #[command(after_help = examples::ROBOT_STATUS)]
+    Status(RobotTarget),
+    /// Rise straight up to the cell's clearance height, then make a joint move to the cell's
+    /// home joints; both checked before anything moves. Ctrl-C stops the arm.
+    #[command(after_help = examples::ROBOT_HOME)]
+    Home(RobotTarget),
+    /// Ask the dashboard server to unlock a protective stop (allowed 5 s after it; inspect its
+    /// cause first), and close the pop-up it leaves on the pendant.
+    #[command(after_help = examples::ROBOT_UNLOCK)]
+    Unlock(RobotHost),
+}
+
+/// The robot alone (the unlock moves nothing, so no equipment is needed).
+#[derive(Debug, clap::Args)]
+pub struct RobotHost {
+    /// The robot controller's host name or address (or a `shovel emulate` address).
+    #[arg(value_name = "HOST")]
+    pub host: String,
+    /// Robot settings (TOML; defaults and every key documented in stdlib/robot.toml).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// A report in words, or one JSON document.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+/// The robot, and the equipment on it.
+#[derive(Debug, clap::Args)]
+pub struct RobotTarget {
+    /// The robot controller's host name or address (or a `shovel emulate` address).
+    #[arg(value_name = "HOST")]
+    pub host: String,
+    /// Robot settings (TOML; defaults and every key documented in stdlib/robot.toml).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// A `.dig` script whose routine names the tool and cell on the arm (default: the
+    /// stdlib's, `std::defaults::routine`).
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// The routine of `--script` (may be omitted when the script has one).
+    #[arg(long, requires = "script")]
+    pub routine: Option<String>,
+    /// A report in words, or one JSON document.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ExportFormat {
     /// Comma-separated values with a header row (RFC 4180).
@@ -502,6 +563,26 @@ Examples:
 Examples:
   shovel record export run.mcap --format csv --topic /wrench > wrench.csv
   shovel record export run.mcap -o run-tables";
+
+    pub const ROBOT: &str = "\
+Examples:
+  shovel robot status 127.0.0.1
+  shovel robot unlock 192.168.1.10
+  shovel robot home 192.168.1.10 --script scripts/paper/ablation.dig --routine raic_pds";
+
+    pub const ROBOT_STATUS: &str = "\
+Examples:
+  shovel robot status 127.0.0.1
+  shovel robot status 192.168.1.10 --format json";
+
+    pub const ROBOT_HOME: &str = "\
+Examples:
+  shovel robot home 127.0.0.1
+  shovel robot home 192.168.1.10 --script scripts/paper/ablation.dig --routine raic_pds --config stdlib/robot.toml";
+
+    pub const ROBOT_UNLOCK: &str = "\
+Examples:
+  shovel robot unlock 192.168.1.10";
 }
 
 #[cfg(test)]

@@ -26,6 +26,9 @@
 //! | `test` | 0, 1, 2, 130, 141 |
 //! | `completions` | 0, 2, 141 |
 //! | `man` | 0, 1, 2 |
+//! | `record repair`, `record export` | 0, 1, 2, 141 |
+//! | `robot status`, `robot unlock` | 0, 1, 2, 3, 141 |
+//! | `robot home` | 0, 1, 2, 3, 130, 141 |
 
 use super::Output;
 use super::render::render_text;

@@ -16,6 +16,7 @@ mod plot;
 mod progress;
 mod record;
 pub mod render;
+mod robot;
 mod run;
 mod sim;
 mod stdio;
@@ -54,6 +55,7 @@ pub fn run(cli: Cli) -> i32 {
         Command::Plot(args) => plot::run(args, output),
         Command::Test(args) => test::run(args, output),
         Command::Record(args) => record::run(args),
+        Command::Robot(args) => robot::run(args),
         Command::Completions(args) => completions::run(args),
         Command::Man(args) => man::run(args),
     };

@@ -12,7 +12,7 @@ use super::{interrupt, load, outputs, table};
 use crate::record::RunInfo;
 use crate::robot::config::RobotConfig;
 use crate::run::Ending;
-use crate::run::robot::{RobotError, RobotRequest, RobotTrial, run_on_robot};
+use crate::run::robot::{Retract, RobotError, RobotRequest, RobotTrial, run_on_robot};
 use crate::source::SourceMap;
 
 pub(super) fn run(request: &RunArgs) -> Outcome {
@@ -20,16 +20,7 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
     let mut inputs = outputs::inputs(&loaded.ws.sources);
     inputs.extend(request.config.clone());
     outputs::refuse_overwriting("--record", request.record.as_deref(), &inputs)?;
-    let config = match &request.config {
-        Some(path) => RobotConfig::load(path).map_err(|error| {
-            let mut sources = SourceMap::new();
-            match error.diagnostics(&mut sources) {
-                Some(diags) => Failure::diagnostics(Code::User, &sources, diags),
-                None => Failure::user(error.to_string()),
-            }
-        })?,
-        None => RobotConfig::default(),
-    };
+    let config = robot_config(request.config.as_deref())?;
     let routine = &loaded.routine;
     let interrupt = interrupt::catch();
     let record = request.record.as_deref().map(|path| {
@@ -84,6 +75,21 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
     }
 }
 
+/// The robot settings of `--config`, or the defaults; a bad file is refused with its
+/// diagnostics.
+pub(super) fn robot_config(path: Option<&std::path::Path>) -> Result<RobotConfig, Failure> {
+    let Some(path) = path else {
+        return Ok(RobotConfig::default());
+    };
+    RobotConfig::load(path).map_err(|error| {
+        let mut sources = SourceMap::new();
+        match error.diagnostics(&mut sources) {
+            Some(diags) => Failure::diagnostics(Code::User, &sources, diags),
+            None => Failure::user(error.to_string()),
+        }
+    })
+}
+
 /// Prints the metrics and says how the routine ended.
 fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
     let printed = if request.format() == Format::Json {
@@ -97,10 +103,13 @@ fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
             &format!("on {}", request.robot),
         );
         stdio::print(format!(
-            "{table}  {:<20} {}\n  {:<20} {}\n",
-            "robot", trial.robot, "latency", trial.latency
+            "{table}  {:<20} {}\n  {:<20} {}\n  {:<20} {}\n",
+            "robot", trial.robot, "latency", trial.latency, "retract", trial.retract
         ))
     };
+    if request.format() == Format::Json {
+        stdio::eprintln(format!("retract: {}", trial.retract));
+    }
     // How the routine ended says more than a closed output; the arm is stopped either way.
     ending(trial).and(printed)
 }
@@ -108,16 +117,23 @@ fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
 /// The run's ending as an outcome.
 fn ending(trial: &RobotTrial) -> Outcome {
     let time = |tick: &u64| *tick as f64 * crate::trajectory::DT;
+    let stranded = || match &trial.retract {
+        Retract::Failed(_) => Err(Failure::robot(format!(
+            "the routine ended, but {}; {}. `shovel robot home HOST` rises and parks the arm",
+            trial.retract, trial.arm
+        ))),
+        _ => Ok(()),
+    };
     match &trial.outcome.ending {
-        Ending::Completed => Ok(()),
+        Ending::Completed => stranded(),
         Ending::SettleTimeout => {
             stdio::eprintln(
                 "warning: the tool did not settle within 2 mm and 1° of the final pose in 3 s after the plan ended",
             );
-            Ok(())
+            stranded()
         }
         Ending::ProtectiveStop { tick } => Err(Failure::robot(format!(
-            "protective stop at t = {:.3} s ({:.1} % of the routine): the robot halted the arm; {}. Inspect the cause, then clear the stop on the pendant (or the dashboard's `unlock protective stop`, at least 5 s after it)",
+            "protective stop at t = {:.3} s ({:.1} % of the routine): the robot halted the arm; {}. Inspect the cause, then clear the stop on the pendant or with `shovel robot unlock HOST` (at least 5 s after it), and `shovel robot home HOST` rises out of the box and parks the arm",
             time(tick),
             trial.outcome.completion,
             trial.arm
@@ -137,8 +153,9 @@ fn ending(trial: &RobotTrial) -> Outcome {
             time(tick),
             trial.arm
         ))),
-        Ending::Interrupted { .. } => Err(Failure::interrupted(
-            "the arm was stopped; the recording is complete",
-        )),
+        Ending::Interrupted { .. } => Err(Failure::interrupted(format!(
+            "the arm was stopped; {}; the recording is complete",
+            trial.retract
+        ))),
     }
 }

@@ -85,6 +85,8 @@ pub(crate) fn paper_routine() -> Routine {
             angular_accel: 1.0,
             joint_limit: 2.0 * std::f64::consts::PI,
             joint_speed: std::f64::consts::PI,
+            home: crate::robot::preflight::HOME,
+            clearance: 0.05,
         },
     }
 }
@@ -109,16 +111,7 @@ pub(crate) fn with_dive(mut routine: Routine, curve: f64) -> Routine {
 
 /// The stdlib's own cell and scoop, as routines get them.
 pub(crate) fn stdlib_equipment() -> (Cell, Tool) {
-    let mut ws = crate::check::scope::Workspace::new();
-    let mut diags = Vec::new();
-    let cell = ws
-        .std_item("cell", "lab")
-        .and_then(|n| crate::check::equipment::read_cell(&n, &mut diags));
-    let tool = ws
-        .std_item("tools", "scoop")
-        .and_then(|n| crate::check::equipment::read_tool(&n, &mut diags));
-    assert!(diags.is_empty(), "{diags:?}");
-    (cell.expect("std::cell::lab"), tool.expect("std::tools::scoop"))
+    crate::check::equipment::default_equipment().expect("std::defaults::routine's cell and tool")
 }
 
 /// The paper routine with the stdlib's scoop and cell: what a script's routine runs with.

@@ -1,29 +1,18 @@
 //! The approach to a routine's entry point on the robot, planned before anything moves
-//! and checked like the routine itself: a joint move from the arm's current joints to a hover
+//! and checked like the routine itself: from wherever the arm is, a straight rise to the cell's
+//! clearance height if the scoop is below it ([`super::retract::rise`]), a joint move to a hover
 //! pose a few centimetres above the entry (on the IK branch preflight proved, nearest the
-//! current joints), then a slow straight descent to the entry. Both are sampled at the control
-//! period, so the robot path streams them through the same servo program as the routine.
-//!
-//! Each motion uses a quintic time scaling s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero velocity and
-//! acceleration at both ends), stretched so that its peak speed, 1.875 · distance / duration,
-//! is the configured one.
+//! current joints), then a slow straight descent to the entry. All are sampled at the control
+//! period ([`super::motion`]), so the robot path streams them through the same servo program as
+//! the routine.
 
+use super::motion::{self, MotionError};
+use super::retract;
 use crate::geometry::Pose;
-use crate::robot::ur5e::{self, Branch, Joints, forward};
+use crate::robot::ur5e::{self, Branch, Joints};
 use crate::routine::{Cell, Tool};
 use nalgebra::{Translation3, Vector3};
-use thiserror::Error;
 
-/// The peak of ds/dτ for the quintic scaling.
-const QUINTIC_PEAK: f64 = 1.875;
-/// The shortest motion (s): a tiny move still starts and stops smoothly.
-const MIN_DURATION: f64 = 0.2;
-/// Above the box footprint, the scoop's edge and the flange stay this far above the surface
-/// during the joint move (the hover height is the goal; the sweep may dip a little below it).
-const SWEEP_CLEARANCE: f64 = 0.01;
-/// A descent sample's joints may differ from the previous one's by at most this (rad): larger
-/// is a branch switch.
-const BRANCH_JUMP: f64 = 0.05;
 /// The descent must end on the joints preflight proved for the routine's first sample.
 const ENTRY_MATCH: f64 = 1e-6;
 
@@ -36,6 +25,8 @@ pub struct ApproachSettings {
     pub joint_speed_rad_s: f64,
     /// Peak speed of the descent (m/s).
     pub descent_speed_m_s: f64,
+    /// Peak speed of the rise to the clearance height, when the arm starts below it (m/s).
+    pub rise_speed_m_s: f64,
 }
 
 /// The planned approach, one sample per control period.
@@ -43,7 +34,10 @@ pub struct ApproachSettings {
 pub struct Approach {
     /// The scoop-frame pose above the entry.
     pub hover: Pose,
-    /// Joints from the current ones (excluded) to the hover joints (included).
+    /// Joints of the straight rise from the current ones (excluded) to the clearance height;
+    /// empty when the scoop starts above it.
+    pub rise: Vec<Joints>,
+    /// Joints from the top of the rise (excluded) to the hover joints (included).
     pub joint_move: Vec<Joints>,
     /// Scoop poses and joints from the hover (excluded) to the entry (included).
     pub descent: Vec<(Pose, Joints)>,
@@ -52,33 +46,17 @@ pub struct Approach {
 impl Approach {
     /// Joints at the hover pose (where the bias is measured).
     pub fn hover_joints(&self, current: &Joints) -> Joints {
-        self.joint_move.last().copied().unwrap_or(*current)
+        self.joint_move
+            .last()
+            .or(self.rise.last())
+            .copied()
+            .unwrap_or(*current)
     }
-}
 
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ApproachError {
-    #[error(
-        "the hover pose {height_cm:.0} cm above the entry point is out of reach on the routine's IK branch"
-    )]
-    HoverUnreachable { height_cm: f64 },
-    #[error(
-        "the joint move to the hover pose would bring the {part} to z = {z:.3} m, below the terrain surface at {surface:.3} m plus {clearance_cm:.0} cm; move the arm above the box first"
-    )]
-    SweepsThroughBox {
-        part: &'static str,
-        z: f64,
-        surface: f64,
-        clearance_cm: f64,
-    },
-    #[error(
-        "the descent to the entry point leaves the routine's IK branch {height_cm:.1} cm above the entry"
-    )]
-    DescentBranch { height_cm: f64 },
-    #[error("joint {joint} would reach {value:.3} rad during the approach, beyond ±{limit:.3} rad")]
-    JointLimit { joint: usize, value: f64, limit: f64 },
-    #[error("the approach settings are not usable: {0}")]
-    Settings(String),
+    /// The rise and the joint move, in the order they are streamed.
+    pub fn to_hover(&self) -> Vec<Joints> {
+        self.rise.iter().chain(&self.joint_move).copied().collect()
+    }
 }
 
 /// Plans the approach from `current` joints to `entry` (the routine's first scoop pose), whose
@@ -90,123 +68,57 @@ pub fn plan(
     tool: &Tool,
     cell: &Cell,
     settings: &ApproachSettings,
-) -> Result<Approach, ApproachError> {
-    let valid = |v: f64| v.is_finite() && v > 0.0;
-    if !(valid(settings.hover_height_m)
-        && valid(settings.joint_speed_rad_s)
-        && valid(settings.descent_speed_m_s))
-    {
-        return Err(ApproachError::Settings(format!("{settings:?}")));
+) -> Result<Approach, MotionError> {
+    if !motion::positive(&[
+        settings.hover_height_m,
+        settings.joint_speed_rad_s,
+        settings.descent_speed_m_s,
+        settings.rise_speed_m_s,
+    ]) {
+        return Err(MotionError::Settings(format!("{settings:?}")));
     }
+    let rise: Vec<Joints> = retract::rise(current, tool, cell, settings.rise_speed_m_s)?
+        .into_iter()
+        .map(|(_, q)| q)
+        .collect();
+    let top = rise.last().copied().unwrap_or(*current);
     let height = settings.hover_height_m;
     let hover = Translation3::from(Vector3::new(0.0, 0.0, height)) * entry;
     let branch = Branch::of(entry_joints);
     let hover_joints = ur5e::inverse_on_branch(&tool.flange_pose(&hover), branch)
-        .and_then(|q| ur5e::unwrap_near(&q, current))
-        .ok_or(ApproachError::HoverUnreachable {
-            height_cm: height * 100.0,
+        .and_then(|q| ur5e::unwrap_near(&q, &top))
+        .ok_or(MotionError::Unreachable {
+            what: format!("the hover pose {:.0} cm above the entry point", height * 100.0),
         })?;
-    let joint_move = joint_move(current, &hover_joints, settings.joint_speed_rad_s);
+    let joint_move = motion::joint_move(&top, &hover_joints, settings.joint_speed_rad_s);
     for q in &joint_move {
-        check_joint_limits(q, cell)?;
-        check_clearance(q, tool, cell)?;
+        motion::check_joint_limits(q, cell, "approach")?;
+        motion::check_clearance(q, tool, cell, "to the hover pose")?;
     }
-    let descent = descent(&hover, entry, &hover_joints, tool, settings.descent_speed_m_s)?;
+    let descent = motion::straight_line(
+        &hover,
+        entry,
+        &hover_joints,
+        tool,
+        settings.descent_speed_m_s,
+        "descent to the entry point",
+    )?;
     for (_, q) in &descent {
-        check_joint_limits(q, cell)?;
+        motion::check_joint_limits(q, cell, "approach")?;
     }
     let last = descent.last().map_or(hover_joints, |(_, q)| *q);
     if ur5e::joint_distance(&last, entry_joints) > ENTRY_MATCH {
-        return Err(ApproachError::DescentBranch { height_cm: 0.0 });
+        return Err(MotionError::LeavesBranch {
+            motion: "descent to the entry point",
+            z: entry.translation.vector.z,
+        });
     }
     Ok(Approach {
         hover,
+        rise,
         joint_move,
         descent,
     })
-}
-
-/// s(τ) for τ ∈ [0, 1].
-fn quintic(tau: f64) -> f64 {
-    tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
-}
-
-/// Periods for a motion of `distance` at peak `speed`.
-fn periods(distance: f64, speed: f64) -> usize {
-    let duration = (QUINTIC_PEAK * distance / speed).max(MIN_DURATION);
-    crate::trajectory::periods_for(duration)
-}
-
-fn joint_move(from: &Joints, to: &Joints, speed: f64) -> Vec<Joints> {
-    let n = periods(ur5e::joint_distance(from, to), speed);
-    (1..=n)
-        .map(|k| {
-            let s = quintic(k as f64 / n as f64);
-            std::array::from_fn(|j| from[j] + s * (to[j] - from[j]))
-        })
-        .collect()
-}
-
-fn descent(
-    hover: &Pose,
-    entry: &Pose,
-    hover_joints: &Joints,
-    tool: &Tool,
-    speed: f64,
-) -> Result<Vec<(Pose, Joints)>, ApproachError> {
-    let from = hover.translation.vector;
-    let to = entry.translation.vector;
-    let n = periods((to - from).norm(), speed);
-    let mut previous = *hover_joints;
-    let mut out = Vec::with_capacity(n);
-    for k in 1..=n {
-        let s = quintic(k as f64 / n as f64);
-        let position = from + s * (to - from);
-        let pose = Pose::from_parts(position.into(), entry.rotation);
-        let q = ur5e::inverse_on_branch(&tool.flange_pose(&pose), Branch::of(&previous))
-            .and_then(|q| ur5e::unwrap_near(&q, &previous))
-            .filter(|q| ur5e::joint_distance(q, &previous) < BRANCH_JUMP)
-            .ok_or(ApproachError::DescentBranch {
-                height_cm: (position.z - to.z) * 100.0,
-            })?;
-        out.push((pose, q));
-        previous = q;
-    }
-    Ok(out)
-}
-
-fn check_joint_limits(q: &Joints, cell: &Cell) -> Result<(), ApproachError> {
-    match q.iter().position(|v| v.abs() > cell.joint_limit) {
-        Some(j) => Err(ApproachError::JointLimit {
-            joint: j + 1,
-            value: q[j],
-            limit: cell.joint_limit,
-        }),
-        None => Ok(()),
-    }
-}
-
-/// Over the box footprint, the scoop's edge and the flange stay above the surface.
-fn check_clearance(q: &Joints, tool: &Tool, cell: &Cell) -> Result<(), ApproachError> {
-    let flange = forward(q);
-    let edge = flange * tool.flange.inverse();
-    let surface = cell.surface_z();
-    for (part, point) in [
-        ("scoop's cutting edge", edge.translation.vector),
-        ("flange", flange.translation.vector),
-    ] {
-        let over_box = (cell.box_min.x..=cell.box_max.x).contains(&point.x)
-            && (cell.box_min.y..=cell.box_max.y).contains(&point.y);
-        if over_box && point.z < surface + SWEEP_CLEARANCE {
-            return Err(ApproachError::SweepsThroughBox {
-                part,
-                z: point.z,
-                surface,
-                clearance_cm: SWEEP_CLEARANCE * 100.0,
-            });
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -215,12 +127,14 @@ mod tests {
     use crate::compile::compile;
     use crate::compile::test_routines::stdlib_paper_routine;
     use crate::robot::preflight::{HOME, preflight};
+    use crate::robot::ur5e::forward;
     use crate::trajectory::DT;
 
     const SETTINGS: ApproachSettings = ApproachSettings {
         hover_height_m: 0.05,
         joint_speed_rad_s: 0.5,
         descent_speed_m_s: 0.02,
+        rise_speed_m_s: 0.05,
     };
 
     fn entry() -> (crate::routine::Routine, Pose, Joints) {
@@ -287,16 +201,47 @@ mod tests {
     }
 
     #[test]
-    fn a_joint_move_from_below_the_surface_is_refused() {
+    fn an_approach_from_below_the_surface_rises_straight_up_before_its_joint_move() {
         let (routine, entry, entry_joints) = entry();
-        // Start from the entry joints themselves: the scoop's edge sits on the surface at the
-        // start of the move, below the sweep clearance.
+        // Start with the scoop 2 cm below the entry, in the terrain: a joint move from there
+        // would sweep through the box.
         let lowered = {
             let below = Translation3::from(Vector3::new(0.0, 0.0, -0.02)) * entry;
             ur5e::nearest(&routine.tool.flange_pose(&below), &entry_joints).expect("reachable")
         };
-        let refused = plan(
+        let approach = plan(
             &lowered,
+            &entry,
+            &entry_joints,
+            &routine.tool,
+            &routine.cell,
+            &SETTINGS,
+        )
+        .expect("plans, rising first");
+        let top = approach.rise.last().expect("a rise");
+        assert!(retract::rise_needed(top, &routine.tool, &routine.cell) < 1e-9);
+        // The joint move starts from the top of the rise, and the streamed order is rise first.
+        let streamed = approach.to_hover();
+        assert_eq!(streamed.len(), approach.rise.len() + approach.joint_move.len());
+        assert_eq!(streamed[approach.rise.len() - 1], *top);
+        let first_step = ur5e::joint_distance(&approach.joint_move[0], top) / DT;
+        assert!(
+            first_step < 1e-3,
+            "the joint move starts at rest at the top: {first_step}"
+        );
+        // From HOME, above the clearance height, nothing rises.
+        let (_, _, _, from_home) = planned();
+        assert!(from_home.rise.is_empty());
+    }
+
+    #[test]
+    fn a_joint_move_that_dips_into_the_box_is_refused() {
+        let (mut routine, entry, entry_joints) = entry();
+        // No clearance to rise to: the joint move starts on the surface itself.
+        routine.cell.clearance = 1e-6;
+        let on_surface = ur5e::nearest(&routine.tool.flange_pose(&entry), &entry_joints).expect("reachable");
+        let refused = plan(
+            &on_surface,
             &entry,
             &entry_joints,
             &routine.tool,
@@ -304,7 +249,7 @@ mod tests {
             &SETTINGS,
         );
         assert!(
-            matches!(refused, Err(ApproachError::SweepsThroughBox { .. })),
+            matches!(refused, Err(MotionError::SweepsThroughBox { .. })),
             "{refused:?}"
         );
     }

@@ -80,7 +80,8 @@ impl Default for WrenchSettings {
     }
 }
 
-/// The move from wherever the arm is to the routine's entry point.
+/// The move from wherever the arm is to the routine's entry point, and the rise out of the box
+/// after it.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Approach {
@@ -92,6 +93,9 @@ pub struct Approach {
     pub descent_speed_m_s: f64,
     /// Wait at the hover pose before measuring the bias, for the arm to stop ringing.
     pub settle_s: f64,
+    /// Peak speed of the straight rise to the cell's clearance height: first in an approach
+    /// that starts below it, after every routine and Ctrl-C, and before `robot home`'s joint move.
+    pub rise_speed_m_s: f64,
 }
 
 impl Default for Approach {
@@ -101,6 +105,7 @@ impl Default for Approach {
             joint_speed_rad_s: 0.5,
             descent_speed_m_s: 0.01,
             settle_s: 0.5,
+            rise_speed_m_s: 0.05,
         }
     }
 }
@@ -324,6 +329,15 @@ impl RobotConfig {
             "m/s",
         );
         check("approach", "settle_s", approach.settle_s, 0.0, 10.0, "s");
+        // Out of the terrain as fast as the cell's own path-speed ceiling allows, and no faster.
+        check(
+            "approach",
+            "rise_speed_m_s",
+            approach.rise_speed_m_s,
+            0.005,
+            0.25,
+            "m/s",
+        );
         // At least two 2 ms cycles; at most the 2.5 s after which ur_rtde itself gives up.
         check(
             "link",

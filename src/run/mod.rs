@@ -5,6 +5,7 @@
 //! recorder (which serialises it on its own thread) and the loop itself allocates nothing.
 
 pub mod metrics;
+pub mod park;
 pub mod progress;
 pub mod realtime;
 pub mod robot;

@@ -2,12 +2,16 @@
 //! robot's state and refuse anything abnormal, preflight from the robot's current joints (the
 //! routine and its approach) — and only then upload the servo program, make the approach
 //! (joint move to the hover pose, the bias measured there at rest, the slow descent, recorded),
-//! run the same loop as the simulator ([`super::run`]) and stop the arm. Every way out stops the
-//! arm and finalises the recording; errors say what is known of the arm.
+//! run the same loop as the simulator ([`super::run`]) and stop the arm. Then, unless the robot
+//! halted it (a P-stop or an E-stop) or the link failed, the scoop rises straight out of the box
+//! to the cell's clearance height ([`crate::robot::retract`]) through a freshly uploaded program —
+//! after Ctrl-C too — so the next routine can start. Every way out stops the arm and finalises
+//! the recording; errors say what is known of the arm.
 
 use super::metrics::TrialMetrics;
-use super::{Outcome, run};
+use super::{Ending, Outcome, run};
 use crate::backend::Backend;
+use crate::backend::ur5e::dashboard::DashboardError;
 use crate::backend::ur5e::latency::LatencySummary;
 use crate::backend::ur5e::link::{
     Link, LinkError, ROBOT_MODE_RUNNING, RUNTIME_PLAYING, RobotState, SAFETY_MODE_NORMAL,
@@ -18,9 +22,11 @@ use crate::control::Control;
 use crate::diag::Diagnostic;
 use crate::pipeline;
 use crate::record::{Level, RecordError, Recorder, RunInfo, Stage, TickRecord};
-use crate::robot::approach::{self, ApproachError, ApproachSettings};
+use crate::robot::approach::{self, ApproachSettings};
 use crate::robot::config::RobotConfig;
+use crate::robot::motion::MotionError;
 use crate::robot::program::program;
+use crate::robot::retract;
 use crate::robot::wrench::WrenchFilter;
 use crate::routine::Routine;
 use crate::run::realtime::{Granted, make_realtime};
@@ -58,6 +64,43 @@ pub struct RobotTrial {
     pub last_state: Option<RobotState>,
     /// The same, in words.
     pub arm: String,
+    /// What became of the rise out of the box after the routine.
+    pub retract: Retract,
+}
+
+/// The rise out of the box after a routine or Ctrl-C.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Retract {
+    /// The scoop rose by `rise_m` to its clearance height, edge at `edge_z` (m).
+    Done { rise_m: f64, edge_z: f64 },
+    /// The scoop was already at or above its clearance height.
+    NotNeeded,
+    /// Not tried, and why (the robot halted the arm, or the link failed).
+    Skipped(String),
+    /// Refused before it moved, or failed while moving; the arm was stopped.
+    Failed(String),
+}
+
+impl Retract {
+    /// Whether the arm is where the next routine's approach can start from.
+    pub fn ok(&self) -> bool {
+        matches!(self, Retract::Done { .. } | Retract::NotNeeded)
+    }
+}
+
+impl std::fmt::Display for Retract {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Retract::Done { rise_m, edge_z } => write!(
+                f,
+                "the scoop rose {:.1} cm straight up, its edge at z = {edge_z:.3} m, clear of the box",
+                rise_m * 100.0
+            ),
+            Retract::NotNeeded => write!(f, "the scoop was already clear of the box"),
+            Retract::Skipped(why) => write!(f, "the scoop was not retracted: {why}"),
+            Retract::Failed(why) => write!(f, "the retract failed: {why}"),
+        }
+    }
 }
 
 /// What the robot said about itself before the run.
@@ -69,6 +112,20 @@ pub struct RobotReport {
     pub runtime_state: u32,
     pub speed_fraction: f64,
     pub joints: [f64; 6],
+}
+
+impl RobotReport {
+    /// The report of controller `version` in `state`.
+    pub fn of(version: String, state: &RobotState) -> RobotReport {
+        RobotReport {
+            version,
+            robot_mode: state.robot_mode,
+            safety_mode: state.safety_mode,
+            runtime_state: state.runtime_state,
+            speed_fraction: state.speed_fraction,
+            joints: state.q,
+        }
+    }
 }
 
 impl std::fmt::Display for RobotReport {
@@ -97,11 +154,15 @@ pub enum RobotError {
     #[error("preflight refused the routine")]
     Preflight(Box<Diagnostic>),
     #[error("preflight refuses the approach to routine `{routine}`: {source}; the arm did not move")]
-    Approach { routine: String, source: ApproachError },
+    Approach { routine: String, source: MotionError },
     #[error(transparent)]
     Record(#[from] RecordError),
     #[error("{0}; the arm did not move")]
     Upload(UploadError),
+    #[error("preflight refuses the move home: {source}; the arm did not move")]
+    Home { source: MotionError },
+    #[error(transparent)]
+    Dashboard(#[from] DashboardError),
     /// Something failed once the program ran; the arm was stopped (as far as the link allowed).
     #[error("{}: {}; {}", .0.during, .0.error, .0.arm)]
     Motion(Box<MotionFailure>),
@@ -112,7 +173,7 @@ pub enum RobotError {
 pub struct MotionFailure {
     pub during: &'static str,
     pub error: Ur5eError,
-    /// What is known of the arm, in words.
+    /// What is known of the arm, in words (after the retract, when one was made).
     pub arm: String,
     pub latency: LatencySummary,
 }
@@ -132,14 +193,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     let mut link = Link::connect(rtde, config.link.connect_timeout(), config.link.timeout())
         .map_err(RobotError::Connect)?;
     let first = link.receive().map_err(RobotError::Connect)?;
-    let report = RobotReport {
-        version: link.version.to_string(),
-        robot_mode: first.robot_mode,
-        safety_mode: first.safety_mode,
-        runtime_state: first.runtime_state,
-        speed_fraction: first.speed_fraction,
-        joints: first.q,
-    };
+    let report = RobotReport::of(link.version.to_string(), &first);
     if let Some(reason) = abnormal(&first) {
         return Err(RobotError::NotReady { report, reason });
     }
@@ -151,13 +205,14 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     let Some(entry) = planned.trajectory().samples.first() else {
         return Err(RobotError::Approach {
             routine: routine.name.clone(),
-            source: ApproachError::Settings("the routine has no samples".into()),
+            source: MotionError::Settings("the routine has no samples".into()),
         });
     };
     let settings = ApproachSettings {
         hover_height_m: config.approach.hover_height_m,
         joint_speed_rad_s: config.approach.joint_speed_rad_s,
         descent_speed_m_s: config.approach.descent_speed_m_s,
+        rise_speed_m_s: config.approach.rise_speed_m_s,
     };
     let approach = approach::plan(
         &first.q,
@@ -207,7 +262,15 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         Err((during, error)) => {
             let stopped = backend.stop();
             let latency = backend.link.latency.summary();
-            let arm = arm_state(&backend, &stopped);
+            // Ctrl-C in the approach leaves the scoop wherever it was, perhaps in the descent.
+            let retracted = match (&error, &stopped) {
+                (Ur5eError::Interrupted, Ok(())) => Some(retract_out(&mut backend, routine, config, script)),
+                _ => None,
+            };
+            let mut arm = arm_state(&backend, &stopped);
+            if let Some(retracted) = &retracted {
+                arm = format!("{retracted}; {arm}");
+            }
             if let Some(mut r) = recorder {
                 r.event(0, Level::Error, format!("{during}: {error}; {arm}"));
                 r.finish()?;
@@ -231,7 +294,21 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     );
     let latency = backend.link.latency.summary();
     let metrics = TrialMetrics::of(routine, "robot", 0, None, &outcome);
+    let retract = match &outcome.ending {
+        Ending::Completed | Ending::SettleTimeout | Ending::Interrupted { .. } | Ending::Guard { .. } => {
+            retract_out(&mut backend, routine, config, script)
+        }
+        Ending::ProtectiveStop { .. } | Ending::EmergencyStop { .. } => Retract::Skipped(
+            "the robot halted the arm; once the stop is cleared, `shovel robot home` rises and parks it"
+                .into(),
+        ),
+        Ending::Failed { .. } => Retract::Skipped(
+            "the run failed; check the robot, then `shovel robot home` rises and parks the arm".into(),
+        ),
+    };
     if let Some(mut r) = recorder {
+        let level = if retract.ok() { Level::Info } else { Level::Warning };
+        r.event(outcome.ticks, level, retract.to_string());
         r.event(outcome.ticks, Level::Info, format!("latency {latency}"));
         let line = serde_json::to_string(&metrics).unwrap_or_else(|e| format!("metrics unavailable: {e}"));
         r.event(outcome.ticks, Level::Info, format!("metrics {line}"));
@@ -245,7 +322,63 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         robot: report,
         last_state: backend.last_state().copied(),
         arm: known_state(&backend),
+        retract,
     })
+}
+
+/// The rise out of the box, through a freshly uploaded servo program (the routine's ended with
+/// its stop), planned from the arm's joints now and checked before it moves. Ctrl-C does not
+/// stop it: it is what Ctrl-C asks for; a second signal ends shovel at once, and the program's
+/// watchdog stops the arm.
+fn retract_out(
+    backend: &mut Ur5eBackend,
+    routine: &Routine,
+    config: &RobotConfig,
+    script: SocketAddr,
+) -> Retract {
+    let state = match backend.link.receive() {
+        Ok(state) => state,
+        Err(error) => return Retract::Failed(format!("reading the arm's joints: {error}")),
+    };
+    let rise = match retract::rise(
+        &state.q,
+        &routine.tool,
+        &routine.cell,
+        config.approach.rise_speed_m_s,
+    ) {
+        Ok(rise) => rise,
+        Err(error) => {
+            return Retract::Failed(format!(
+                "preflight refuses the rise: {error}; the arm did not move"
+            ));
+        }
+    };
+    let Some((top, _)) = rise.last() else {
+        return Retract::NotNeeded;
+    };
+    let edge_z = top.translation.vector.z;
+    let rise_m = edge_z - backend.scoop_pose(&state.q).translation.vector.z;
+    let targets: Vec<_> = rise.iter().map(|(_, q)| *q).collect();
+    if let Err(error) = upload(script, &program(&config.servo), config.link.connect_timeout()) {
+        return Retract::Failed(format!("{error}; the arm did not move"));
+    }
+    let never = AtomicBool::new(false);
+    let moved = backend
+        .wait_until_ready()
+        .map_err(|e| ("starting the robot program", e))
+        .and_then(|_| {
+            backend
+                .stream(&targets, &never, |_, _, _| {})
+                .map_err(|e| ("the rise to the clearance height", e))
+        });
+    let stopped = backend.stop();
+    match (moved, stopped) {
+        (Ok(()), Ok(())) => Retract::Done { rise_m, edge_z },
+        (Err((during, error)), stopped) => {
+            Retract::Failed(format!("{during}: {error}; {}", arm_state(backend, &stopped)))
+        }
+        (Ok(()), Err(error)) => Retract::Failed(format!("stopping the arm at the top of the rise: {error}")),
+    }
 }
 
 /// The program's start, the joint move, the hold with the bias, the recorded descent and a
@@ -262,7 +395,7 @@ fn approach_entry(
         .wait_until_ready()
         .map_err(|e| ("starting the robot program", e))?;
     backend
-        .stream(&approach.joint_move, interrupt, |_, _, _| {})
+        .stream(&approach.to_hover(), interrupt, |_, _, _| {})
         .map_err(|e| ("the joint move to the hover pose", e))?;
     let bias = backend
         .hold_and_measure_bias(settle_ticks, config.wrench.bias_samples as usize, interrupt)
@@ -313,7 +446,7 @@ fn approach_entry(
 }
 
 /// What is known of the arm after a failure, for the message.
-fn arm_state(backend: &Ur5eBackend, stopped: &Result<(), Ur5eError>) -> String {
+pub(super) fn arm_state(backend: &Ur5eBackend, stopped: &Result<(), Ur5eError>) -> String {
     let known = known_state(backend);
     match stopped {
         Ok(()) => format!("the arm was stopped; {known}"),
@@ -324,7 +457,7 @@ fn arm_state(backend: &Ur5eBackend, stopped: &Result<(), Ur5eError>) -> String {
 }
 
 /// The last state package, in words.
-fn known_state(backend: &Ur5eBackend) -> String {
+pub(super) fn known_state(backend: &Ur5eBackend) -> String {
     match backend.last_state() {
         Some(state) => {
             let p = backend.scoop_pose(&state.q).translation.vector;
@@ -342,7 +475,7 @@ fn known_state(backend: &Ur5eBackend) -> String {
     }
 }
 
-fn resolve(host: &str, port: u16) -> Result<SocketAddr, RobotError> {
+pub(super) fn resolve(host: &str, port: u16) -> Result<SocketAddr, RobotError> {
     let failed = |reason: String| RobotError::Address {
         host: host.to_owned(),
         reason,
@@ -355,7 +488,7 @@ fn resolve(host: &str, port: u16) -> Result<SocketAddr, RobotError> {
 }
 
 /// Why the robot may not start a routine, if anything.
-fn abnormal(state: &RobotState) -> Option<String> {
+pub(super) fn abnormal(state: &RobotState) -> Option<String> {
     if state.robot_mode != ROBOT_MODE_RUNNING {
         return Some(format!(
             "robot mode is {}, not RUNNING: power on and release the brakes",
@@ -364,7 +497,7 @@ fn abnormal(state: &RobotState) -> Option<String> {
     }
     if state.emergency_stop() || state.protective_stop() || state.safety_mode != SAFETY_MODE_NORMAL {
         return Some(format!(
-            "safety mode is {}: clear the stop on the pendant or the dashboard after inspecting its cause",
+            "safety mode is {}: inspect its cause, then clear the stop on the pendant or with `shovel robot unlock HOST`",
             safety_mode_name(state.safety_mode)
         ));
     }

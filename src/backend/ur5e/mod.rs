@@ -8,6 +8,7 @@
 //! Besides the loop's four calls, the backend streams the approach (joint targets, with a
 //! callback per tick for the recording) and holds the arm at rest while the bias is measured.
 
+pub mod dashboard;
 pub mod latency;
 pub mod link;
 pub mod script;
