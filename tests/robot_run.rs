@@ -481,20 +481,28 @@ fn a_hangup_mid_routine_stops_the_arm_and_finalises_the_recording() {
 
 #[test]
 /// The arm is never stranded between routines: two runs against one emulator, no restart, each
-/// ending with the scoop clear of the box (risen if it had to).
+/// ending with the scoop clear of the box (risen if it had to). The second sets the scoop's
+/// payload, and the emulator received it; the first set none, leaving the installation's.
 fn two_routines_run_back_to_back_against_one_emulator() {
     let ip = loopback(52);
     let handle = emulator(ip, "pebbles", 0);
-    for run in 1..=2 {
-        let out = run_command(ip, "scripts/tutorial/01_first_scoop.dig", "first_scoop", None)
+    let tutorial = "scripts/tutorial/01_first_scoop.dig";
+    for (run, config) in [(1, FAST), (2, "tests/fixtures/robot/payload.toml")] {
+        let out = run_with_config(ip, tutorial, "first_scoop", config, None)
             .output()
             .expect("run shovel");
         let stderr = text(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "run {run}: {stderr}");
         assert_eq!(metrics(&out)["completion"].as_f64(), Some(100.0), "run {run}");
         assert!(stderr.contains("retract: the scoop"), "run {run}: {stderr}");
-        let joints = handle.status().joints;
-        assert!(below_clearance(&joints) < 1e-3, "run {run}: {joints:?}");
+        let status = handle.status();
+        assert!(below_clearance(&status.joints) < 1e-3, "run {run}: {status:?}");
+        let expected = (run == 2).then_some(shovel::emulate::program::PayloadSet {
+            mass_kg: 0.85,
+            cog_m: [0.0, 0.01, 0.06],
+            inertia_kg_m2: [0.002, 0.002, 0.001, 0.0, 0.0, 0.0],
+        });
+        assert_eq!(status.payload, expected, "run {run}");
     }
     handle.shutdown();
 }

@@ -99,7 +99,7 @@ fn the_robot_tick_over_rtde_allocates_nothing_once_started() {
     );
     shovel::backend::ur5e::script::upload(
         handle.script_addresses()[2],
-        &program(&ServoSettings::default()),
+        &program(&ServoSettings::default(), &Default::default()),
         Duration::from_secs(2),
     )
     .expect("upload");

@@ -157,6 +157,7 @@ impl Controller {
             moved: self.moved,
             held_volume_m3: self.medium.held_volume(),
             last_stop: self.last_stop,
+            payload: self.last_program.and_then(|p| p.payload),
         }
     }
 

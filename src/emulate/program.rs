@@ -1,7 +1,8 @@
 //! What the emulator reads from an uploaded URScript program. The emulator does not interpret
 //! URScript: it runs shovel's register protocol natively, and takes from the program text only
 //! the numbers that shape it — the watchdog (`rtde_set_watchdog(register, hz, "stop")`), the
-//! servo filter (`servoj(…, lookahead_time=L, gain=G)`) and the STOP deceleration (`stopj(a)`).
+//! servo filter (`servoj(…, lookahead_time=L, gain=G)`), the STOP deceleration (`stopj(a)`) and
+//! the payload (`set_target_payload(m, [cog], [inertia])`, or the older `set_payload(m, [cog])`).
 //! Parsing is tolerant (whitespace, comments, a number given through a `NAME = value`
 //! assignment) but values outside the ranges shovel's program generator enforces are refused,
 //! as is any program that is not shovel's `def shovel_servo():`.
@@ -28,6 +29,16 @@ pub struct Watchdog {
     pub frequency_hz: f64,
 }
 
+/// The payload a program set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PayloadSet {
+    pub mass_kg: f64,
+    /// Centre of gravity, flange frame (m).
+    pub cog_m: [f64; 3],
+    /// Ixx, Iyy, Izz, Ixy, Ixz, Iyz about the centre of gravity (kg·m²); zeros when not given.
+    pub inertia_kg_m2: [f64; 6],
+}
+
 /// The numbers the emulated program runs with.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProgramSettings {
@@ -35,6 +46,8 @@ pub struct ProgramSettings {
     pub lookahead_time_s: f64,
     pub gain: f64,
     pub stop_deceleration_rad_per_s2: f64,
+    /// What `set_target_payload` (or `set_payload`) set; `None`: the installation's payload.
+    pub payload: Option<PayloadSet>,
 }
 
 impl Default for ProgramSettings {
@@ -47,6 +60,7 @@ impl Default for ProgramSettings {
             lookahead_time_s: DEFAULT_LOOKAHEAD_TIME_S,
             gain: DEFAULT_GAIN,
             stop_deceleration_rad_per_s2: DEFAULT_STOP_DECELERATION,
+            payload: None,
         }
     }
 }
@@ -83,6 +97,10 @@ pub enum ProgramError {
     WatchdogRegister { name: String },
     #[error("the watchdog action is `{action}`; the emulator supports only \"stop\"")]
     WatchdogAction { action: String },
+    #[error(
+        "`{call}({arguments})` needs a mass, a centre of gravity [x, y, z] and optionally an inertia [6 values], all numbers"
+    )]
+    Payload { call: &'static str, arguments: String },
 }
 
 /// Reads the settings of shovel's program from its text.
@@ -152,6 +170,12 @@ pub fn parse_program(text: &str) -> Result<ProgramSettings, ProgramError> {
             }
         }
     }
+    for call in ["set_target_payload", "set_payload"] {
+        if let Some(args) = call_arguments(&code, call) {
+            settings.payload = Some(payload(&code, call, args)?);
+            break;
+        }
+    }
     if let Some(args) = call_arguments(&code, "stopj") {
         let first = args.split(',').next().unwrap_or("");
         let first = first.split_once('=').map_or(first, |(_, v)| v);
@@ -161,6 +185,38 @@ pub fn parse_program(text: &str) -> Result<ProgramSettings, ProgramError> {
         }
     }
     Ok(settings)
+}
+
+/// The payload of `call(args)`: a mass, a `[x, y, z]` centre of gravity, and, for
+/// `set_target_payload`, an optional six-value inertia; the mass within the UR5e's rated 5 kg.
+fn payload(code: &[&str], call: &'static str, args: &str) -> Result<PayloadSet, ProgramError> {
+    let refused = || ProgramError::Payload {
+        call,
+        arguments: args.trim().to_string(),
+    };
+    let flat: Vec<&str> = args
+        .split([',', '[', ']'])
+        .map(str::trim)
+        .filter(|part| !part.is_empty() && !part.contains('='))
+        .collect();
+    let values: Vec<f64> = flat
+        .iter()
+        .map(|text| number(code, "payload", text))
+        .collect::<Result<_, _>>()
+        .map_err(|_| refused())?;
+    if !(values.len() == 4 || (call == "set_target_payload" && values.len() == 10)) {
+        return Err(refused());
+    }
+    check_range("payload mass", values[0], (0.0, 5.0), " kg")?;
+    let mut inertia_kg_m2 = [0.0; 6];
+    if values.len() == 10 {
+        inertia_kg_m2.copy_from_slice(&values[4..10]);
+    }
+    Ok(PayloadSet {
+        mass_kg: values[0],
+        cog_m: [values[1], values[2], values[3]],
+        inertia_kg_m2,
+    })
 }
 
 /// A line without its `#` comment (a `#` inside a string literal is kept).
@@ -270,6 +326,47 @@ mod tests {
         assert_eq!(settings.gain, 600.0);
         assert_eq!(settings.stop_deceleration_rad_per_s2, 3.0);
         assert!((settings.time_constant_s() - 0.025).abs() < 1e-15);
+    }
+
+    /// The payload shovel's generator writes arrives as it was set; a program without one
+    /// leaves the installation's; a malformed or over-rated one is refused.
+    #[test]
+    fn the_payload_a_program_sets_is_read_back() {
+        use crate::robot::program::{Payload, ServoSettings, program};
+        let payload = Payload {
+            mass_kg: Some(0.85),
+            cog_m: [0.0, 0.01, 0.06],
+            inertia_kg_m2: [0.002, 0.002, 0.001, 0.0, 0.0, 0.0],
+        };
+        let read = parse_program(&program(&ServoSettings::default(), &payload)).expect("shovel's program");
+        assert_eq!(
+            read.payload,
+            Some(PayloadSet {
+                mass_kg: 0.85,
+                cog_m: [0.0, 0.01, 0.06],
+                inertia_kg_m2: [0.002, 0.002, 0.001, 0.0, 0.0, 0.0],
+            })
+        );
+        let none = parse_program(&program(&ServoSettings::default(), &Payload::default()))
+            .expect("shovel's program");
+        assert_eq!(none.payload, None);
+        let older =
+            parse_program("def shovel_servo():\n  set_payload(1.5, [0, 0, 0.1])\nend\n").expect("parses");
+        assert_eq!(
+            older.payload.map(|p| (p.mass_kg, p.inertia_kg_m2)),
+            Some((1.5, [0.0; 6]))
+        );
+        for bad in [
+            "def shovel_servo():\n  set_target_payload(0.8, [0, 0])\nend\n",
+            "def shovel_servo():\n  set_target_payload(heavy, [0, 0, 0])\nend\n",
+        ] {
+            assert!(
+                matches!(parse_program(bad), Err(ProgramError::Payload { .. })),
+                "{bad}"
+            );
+        }
+        let over = parse_program("def shovel_servo():\n  set_target_payload(6.0, [0, 0, 0])\nend\n");
+        assert!(matches!(over, Err(ProgramError::OutOfRange { .. })), "{over:?}");
     }
 
     #[test]

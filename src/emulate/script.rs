@@ -107,13 +107,17 @@ fn run(program: &[u8], shared: &Shared, port: u16, peer: &str) {
     let result = start_program_text(&text, &mut shared.lock().controller);
     match result {
         Ok(settings) => log(&format!(
-            "script port {port}: {peer}: running `shovel_servo` (watchdog {}, lookahead {} s, gain {})",
+            "script port {port}: {peer}: running `shovel_servo` (watchdog {}, lookahead {} s, gain {}, {})",
             settings.watchdog.map_or("off".to_string(), |w| format!(
                 "{} Hz on input_int_register_{}",
                 w.frequency_hz, w.register
             )),
             settings.lookahead_time_s,
-            settings.gain
+            settings.gain,
+            settings.payload.map_or("no payload set".to_string(), |p| format!(
+                "payload {} kg at ({}, {}, {}) m",
+                p.mass_kg, p.cog_m[0], p.cog_m[1], p.cog_m[2]
+            ))
         )),
         Err(e) => log(&format!("script port {port}: {peer}: {e}")),
     }

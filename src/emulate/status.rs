@@ -135,4 +135,6 @@ pub struct Status {
     /// Bank volume the scoop holds (m³).
     pub held_volume_m3: f64,
     pub last_stop: Option<StopReason>,
+    /// The payload the last program set (`None`: it set none, or no program ran).
+    pub payload: Option<super::program::PayloadSet>,
 }

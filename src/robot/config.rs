@@ -6,7 +6,7 @@
 //! [`ConfigError`], which turns into [`Diagnostic`]s pointing at the offending key, so the CLI
 //! renders them like script errors.
 
-use super::program::ServoSettings;
+use super::program::{Payload, ServoSettings};
 use super::wrench::ReportedAt;
 use crate::diag::Diagnostic;
 use crate::source::{SourceFile, SourceMap, Span};
@@ -47,15 +47,6 @@ impl Default for Ports {
             dashboard: 29999,
         }
     }
-}
-
-/// The tool's mass and centre of gravity, for the controller's payload compensation.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Payload {
-    pub mass_kg: f64,
-    /// Centre of gravity in the flange frame (m).
-    pub cog_m: [f64; 3],
 }
 
 /// How the reported wrench becomes `f` (see [`crate::robot::wrench`]).
@@ -279,10 +270,16 @@ impl RobotConfig {
         if let Err(servo) = self.servo.validate() {
             check("servo", servo.key, servo.value, servo.min, servo.max, servo.unit);
         }
-        // The UR5e's rated payload; the centre of gravity within a metre of the flange.
-        check("payload", "mass_kg", self.payload.mass_kg, 0.0, 5.0, "kg");
+        // The UR5e's rated payload; the centre of gravity within a metre of the flange; an
+        // inertia a 5 kg tool within a metre of the flange stays under.
+        if let Some(mass) = self.payload.mass_kg {
+            check("payload", "mass_kg", mass, 0.0, 5.0, "kg");
+        }
         for &c in &self.payload.cog_m {
             check("payload", "cog_m", c, -1.0, 1.0, "m");
+        }
+        for &i in &self.payload.inertia_kg_m2 {
+            check("payload", "inertia_kg_m2", i, -5.0, 5.0, "kg·m²");
         }
         // Below the 250 Hz Nyquist limit of the 500 Hz stream, with margin.
         let wrench = &self.wrench;

@@ -132,6 +132,38 @@ impl Default for ServoSettings {
     }
 }
 
+/// The tool's mass properties for the controller's payload compensation (the `[payload]`
+/// section): the program sets them before any motion, so the controller's force estimate and
+/// its safety system know the scoop's weight.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Payload {
+    /// Tool mass (kg). Absent: the program sets no payload, and the one configured on the
+    /// pendant (the installation's) stays in force.
+    pub mass_kg: Option<f64>,
+    /// Centre of gravity in the flange frame (m).
+    pub cog_m: [f64; 3],
+    /// Inertia about the centre of gravity, flange axes: Ixx, Iyy, Izz, Ixy, Ixz, Iyz (kg·m²);
+    /// zeros let the controller treat the tool as a point mass.
+    pub inertia_kg_m2: [f64; 6],
+}
+
+impl std::fmt::Display for Payload {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.mass_kg {
+            Some(mass) => write!(
+                f,
+                "payload {mass} kg at ({}, {}, {}) m from the flange, set by the program",
+                self.cog_m[0], self.cog_m[1], self.cog_m[2]
+            ),
+            None => write!(
+                f,
+                "payload not set by shovel: the controller's installation payload applies"
+            ),
+        }
+    }
+}
+
 /// A servo setting outside the range the controller (or a sane run) accepts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("`{key}` is {value} {unit}, outside {min}–{max} {unit}")]
@@ -174,7 +206,7 @@ impl ServoSettings {
 /// line and end with `end`. Globals are declared before the thread that reads them; the servo
 /// thread calls `servoj` (which takes one 2 ms cycle) or `sync()` on every pass, and so does the
 /// main loop, so neither ever spins without yielding a cycle.
-pub fn program(settings: &ServoSettings) -> String {
+pub fn program(settings: &ServoSettings, payload: &Payload) -> String {
     use registers::*;
     let lookahead = number(settings.lookahead_time);
     let gain = number(settings.gain);
@@ -186,6 +218,15 @@ pub fn program(settings: &ServoSettings) -> String {
         ProgramState::Servoing.code(),
         ProgramState::Stopped.code(),
     );
+    let payload_line = match payload.mass_kg {
+        Some(mass) => format!(
+            "set_target_payload({}, [{}], [{}])",
+            number(mass),
+            payload.cog_m.map(number).join(", "),
+            payload.inertia_kg_m2.map(number).join(", ")
+        ),
+        None => "# no payload in the settings: the installation's payload stays in force".to_string(),
+    };
     let mut target_reads = String::new();
     for joint in 0..6 {
         let register = TARGET_DOUBLE_FIRST + joint;
@@ -200,6 +241,7 @@ pub fn program(settings: &ServoSettings) -> String {
   # int {SEQUENCE_INT} sequence, doubles {TARGET_DOUBLE_FIRST}..{last_target} joint target (rad).
   # Outputs: int {STATE_INT} state ({ready} ready, {servoing} servoing, {stopped} stopped), int {APPLIED_SEQUENCE_INT} applied sequence.
   textmsg("shovel_servo: starting")
+  {payload_line}
   rtde_set_watchdog("input_int_register_{SEQUENCE_INT}", {watchdog}, "stop")
   global latest_target_q = get_actual_joint_positions()
   global servoing = False
@@ -270,12 +312,12 @@ mod tests {
 
     #[test]
     fn the_default_program_matches_the_golden_file() {
-        assert_eq!(program(&ServoSettings::default()), GOLDEN);
+        assert_eq!(program(&ServoSettings::default(), &Payload::default()), GOLDEN);
     }
 
     #[test]
     fn the_program_is_a_well_formed_script() {
-        let text = program(&ServoSettings::default());
+        let text = program(&ServoSettings::default(), &Payload::default());
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some("def shovel_servo():"));
         assert_eq!(text.lines().next_back(), Some("end"));
@@ -294,10 +336,26 @@ mod tests {
             stop_deceleration: 2.5,
         };
         settings.validate().unwrap();
-        let text = program(&settings);
+        let text = program(&settings, &Payload::default());
         assert!(text.contains("\n  rtde_set_watchdog(\"input_int_register_25\", 125.0, \"stop\")\n"));
         assert!(text.contains("servoj(target_q, t=0.002, lookahead_time=0.05, gain=1200.0)"));
         assert_eq!(text.matches("stopj(2.5)").count(), 2);
+    }
+
+    #[test]
+    fn a_payload_in_the_settings_is_set_before_the_watchdog_and_any_motion() {
+        let payload = Payload {
+            mass_kg: Some(0.85),
+            cog_m: [0.0, 0.01, 0.06],
+            inertia_kg_m2: [0.002, 0.002, 0.001, 0.0, 0.0, 0.0],
+        };
+        let text = program(&ServoSettings::default(), &payload);
+        let line = "\n  set_target_payload(0.85, [0.0, 0.01, 0.06], [0.002, 0.002, 0.001, 0.0, 0.0, 0.0])\n";
+        let at = text.find(line).expect("the payload line");
+        assert!(at < text.find("rtde_set_watchdog").expect("the watchdog"));
+        assert!(at < text.find("servoj").expect("servoj"));
+        // Without a mass nothing is set (the golden program has only the comment).
+        assert!(!GOLDEN.contains("set_target_payload"));
     }
 
     #[test]

@@ -98,7 +98,12 @@ pub fn home(request: &ParkRequest<'_>, interrupt: &AtomicBool) -> Result<Homed, 
     let targets = homing.targets();
     let config = request.config;
     let script = resolve(request.host, config.ports.script)?;
-    upload(script, &program(&config.servo), config.link.connect_timeout()).map_err(RobotError::Upload)?;
+    upload(
+        script,
+        &program(&config.servo, &config.payload),
+        config.link.connect_timeout(),
+    )
+    .map_err(RobotError::Upload)?;
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, 0.0);
     let mut backend = Ur5eBackend::new(link, request.tool, request.cell, wrench);
     let moved = backend

@@ -246,8 +246,16 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         };
         r.event(0, level, realtime.granted().to_string());
     }
+    if let Some(r) = recorder.as_mut() {
+        r.event(0, Level::Info, config.payload.to_string());
+    }
     let script = resolve(request.host, config.ports.script)?;
-    upload(script, &program(&config.servo), config.link.connect_timeout()).map_err(RobotError::Upload)?;
+    upload(
+        script,
+        &program(&config.servo, &config.payload),
+        config.link.connect_timeout(),
+    )
+    .map_err(RobotError::Upload)?;
 
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
     let mut backend = Ur5eBackend::new(link, &routine.tool, &routine.cell, wrench);
@@ -359,7 +367,11 @@ fn retract_out(
     let edge_z = top.translation.vector.z;
     let rise_m = edge_z - backend.scoop_pose(&state.q).translation.vector.z;
     let targets: Vec<_> = rise.iter().map(|(_, q)| *q).collect();
-    if let Err(error) = upload(script, &program(&config.servo), config.link.connect_timeout()) {
+    if let Err(error) = upload(
+        script,
+        &program(&config.servo, &config.payload),
+        config.link.connect_timeout(),
+    ) {
         return Retract::Failed(format!("{error}; the arm did not move"));
     }
     let never = AtomicBool::new(false);
