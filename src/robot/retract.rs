@@ -139,6 +139,28 @@ mod tests {
         assert!(rise_needed(&end, &routine.tool, &routine.cell) < AT_HEIGHT);
     }
 
+    /// The stdlib scoop's mount is its own inverse (a half turn with an offset across its axis),
+    /// so it cannot tell the scoop frame from the flange frame; a mount shifted sideways can.
+    #[test]
+    fn the_rise_starts_from_the_scoop_frame_of_a_mount_that_is_not_its_own_inverse() {
+        let (mut routine, _) = buried(0.07);
+        routine.tool.flange = Translation3::new(0.0, 0.02, 0.01) * routine.tool.flange;
+        assert!(
+            (routine.tool.flange * routine.tool.flange)
+                .translation
+                .vector
+                .norm()
+                > 1e-3
+        );
+        let trajectory = crate::compile::compile(&routine).expect("compiles");
+        let below = Translation3::from(Vector3::new(0.0, 0.0, -0.07)) * trajectory.samples[0].pose;
+        let q = ur5e::nearest(&routine.tool.flange_pose(&below), &routine.cell.home).expect("reachable");
+        let line = rise(&q, &routine.tool, &routine.cell, 0.05).expect("rises");
+        let (first, _) = line.first().expect("a rise");
+        assert!((first.translation.vector - below.translation.vector).norm() < 1e-3);
+        assert!(first.rotation.angle_to(&below.rotation) < 1e-9);
+    }
+
     #[test]
     fn a_scoop_above_the_clearance_height_does_not_rise() {
         let routine = stdlib_paper_routine();
