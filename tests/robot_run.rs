@@ -170,6 +170,7 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
     let handle = emulator(ip, "pebbles", 0);
     let path = temp("emulated.mcap");
     let out = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .args(["--terrain", "pebbles"])
         .output()
         .expect("run shovel");
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
@@ -210,9 +211,16 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
         "{duration} s vs {} s",
         sim.duration_s
     );
-    // The robot cannot see into the scoop; the emulator can, and holds about what the sim does.
-    assert!(robot["volume_cm3"].is_null(), "{robot}");
+    // The robot cannot see into the scoop: it weighs the load at rest after the lift, and with
+    // the terrain's bulk density that is the volume the emulator knows it holds (its sensor is
+    // noise-free, so within 1 %), about what the simulator holds.
     let held_cm3 = handle.status().held_volume_m3 * 1e6;
+    let weighed_cm3 = robot["volume_cm3"].as_f64().expect("a weighed volume");
+    assert!(
+        (weighed_cm3 - held_cm3).abs() <= 0.01 * held_cm3,
+        "weighed {weighed_cm3:.1} cm³, the emulator holds {held_cm3:.1} cm³"
+    );
+    assert!(stderr.contains("weighing: weighed at rest"), "{stderr}");
     let sim_volume = sim.volume_cm3.expect("the simulator measures volume");
     assert!(
         (held_cm3 - sim_volume).abs() <= 0.15 * sim_volume,
@@ -231,7 +239,13 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
         !counts.contains_key("/terrain") || counts["/terrain"] == 0,
         "{counts:?}"
     );
-    for wanted in ["robot at", "bias at the hover pose", "latency", "metrics"] {
+    for wanted in [
+        "robot at",
+        "bias at the hover pose",
+        "weighed at rest",
+        "latency",
+        "metrics",
+    ] {
         assert!(
             events.iter().any(|e| e.contains(wanted)),
             "no `{wanted}` event: {events:?}"
@@ -495,6 +509,12 @@ fn two_routines_run_back_to_back_against_one_emulator() {
         assert_eq!(out.status.code(), Some(0), "run {run}: {stderr}");
         assert_eq!(metrics(&out)["completion"].as_f64(), Some(100.0), "run {run}");
         assert!(stderr.contains("retract: the scoop"), "run {run}: {stderr}");
+        // Weighed, but without `--terrain` there is no density to make it a volume.
+        assert!(metrics(&out)["volume_cm3"].is_null(), "run {run}");
+        assert!(
+            stderr.contains("kg held; no volume without `--terrain`"),
+            "run {run}: {stderr}"
+        );
         let status = handle.status();
         assert!(below_clearance(&status.joints) < 1e-3, "run {run}: {status:?}");
         let expected = (run == 2).then_some(shovel::emulate::program::PayloadSet {

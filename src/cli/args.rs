@@ -158,6 +158,10 @@ pub struct RunArgs {
     /// Robot settings (TOML; defaults and every key documented in stdlib/robot.toml).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// The terrain in the box (a stdlib or script terrain, or an override): its bulk density
+    /// turns the load weighed after the lift into `volume_cm3`.
+    #[arg(long)]
+    pub terrain: Option<String>,
     /// Record the approach's descent and the routine to this MCAP file.
     #[arg(long, value_name = "OUT.mcap")]
     pub record: Option<PathBuf>,

@@ -16,7 +16,11 @@ use crate::run::robot::{Retract, RobotError, RobotRequest, RobotTrial, run_on_ro
 use crate::source::SourceMap;
 
 pub(super) fn run(request: &RunArgs) -> Outcome {
-    let loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let terrain = match request.terrain.as_deref() {
+        Some(text) => Some((text, loaded.terrain("--terrain", text)?.material.density)),
+        None => None,
+    };
     let mut inputs = outputs::inputs(&loaded.ws.sources);
     inputs.extend(request.config.clone());
     outputs::refuse_overwriting("--record", request.record.as_deref(), &inputs)?;
@@ -41,6 +45,7 @@ pub(super) fn run(request: &RunArgs) -> Outcome {
         config: &config,
         record,
         interrupt: &interrupt,
+        terrain,
         announce: &|granted| {
             if granted.complete() {
                 stdio::eprintln(granted.to_string());
@@ -92,6 +97,7 @@ pub(super) fn robot_config(path: Option<&std::path::Path>) -> Result<RobotConfig
 
 /// Prints the metrics and says how the routine ended.
 fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
+    let weighing = &trial.weighed;
     let printed = if request.format() == Format::Json {
         match serde_json::to_string(&trial.metrics) {
             Ok(line) => stdio::println(line),
@@ -103,11 +109,12 @@ fn report(trial: &RobotTrial, request: &RunArgs) -> Outcome {
             &format!("on {}", request.robot),
         );
         stdio::print(format!(
-            "{table}  {:<20} {}\n  {:<20} {}\n  {:<20} {}\n",
-            "robot", trial.robot, "latency", trial.latency, "retract", trial.retract
+            "{table}  {:<20} {}\n  {:<20} {}\n  {:<20} {}\n  {:<20} {}\n",
+            "robot", trial.robot, "latency", trial.latency, "weighing", weighing, "retract", trial.retract
         ))
     };
     if request.format() == Format::Json {
+        stdio::eprintln(format!("weighing: {weighing}"));
         stdio::eprintln(format!("retract: {}", trial.retract));
     }
     // How the routine ended says more than a closed output; the arm is stopped either way.

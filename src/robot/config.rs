@@ -27,6 +27,29 @@ pub struct RobotConfig {
     pub approach: Approach,
     pub link: Link,
     pub realtime: Realtime,
+    pub weigh: Weigh,
+}
+
+/// Weighing the held load at rest after the lift (`robot::weigh`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Weigh {
+    /// Weigh after every routine that reaches its end.
+    pub enabled: bool,
+    /// Wait after the stop before the window, for the arm to stop ringing.
+    pub settle_s: f64,
+    /// Readings averaged (500 a second).
+    pub window_s: f64,
+}
+
+impl Default for Weigh {
+    fn default() -> Self {
+        Weigh {
+            enabled: true,
+            settle_s: 0.5,
+            window_s: 1.0,
+        }
+    }
 }
 
 /// TCP ports on the controller (UR's fixed defaults; change them only behind a port forward).
@@ -326,6 +349,9 @@ impl RobotConfig {
             "m/s",
         );
         check("approach", "settle_s", approach.settle_s, 0.0, 10.0, "s");
+        check("weigh", "settle_s", self.weigh.settle_s, 0.0, 10.0, "s");
+        // At least two readings; at most half a minute at rest.
+        check("weigh", "window_s", self.weigh.window_s, 0.004, 30.0, "s");
         // Out of the terrain as fast as the cell's own path-speed ceiling allows, and no faster.
         check(
             "approach",

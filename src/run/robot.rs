@@ -27,6 +27,7 @@ use crate::robot::config::RobotConfig;
 use crate::robot::motion::MotionError;
 use crate::robot::program::program;
 use crate::robot::retract;
+use crate::robot::weigh::Weighing;
 use crate::robot::wrench::WrenchFilter;
 use crate::routine::Routine;
 use crate::run::realtime::{Granted, make_realtime};
@@ -48,6 +49,9 @@ pub struct RobotRequest<'a> {
     pub interrupt: &'a AtomicBool,
     /// Told what real-time scheduling the loop's thread got, before anything moves.
     pub announce: &'a dyn Fn(&Granted),
+    /// The terrain in the box, by name, and its bulk density (kg/m³): turns the weighed mass
+    /// into `volume_cm3`. `None`: the mass is weighed and reported, the volume stays unknown.
+    pub terrain: Option<(&'a str, f64)>,
 }
 
 /// A routine that ran (to its end or to a stop the loop handled).
@@ -66,6 +70,11 @@ pub struct RobotTrial {
     pub arm: String,
     /// What became of the rise out of the box after the routine.
     pub retract: Retract,
+    /// The held load weighed at rest after the lift (a routine that reached its end, with
+    /// `[weigh]` on).
+    pub weighing: Option<Weighing>,
+    /// The weighing (or why there was none), in words.
+    pub weighed: String,
 }
 
 /// The rise out of the box after a routine or Ctrl-C.
@@ -301,7 +310,17 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         request.interrupt,
     );
     let latency = backend.link.latency.summary();
-    let metrics = TrialMetrics::of(routine, "robot", 0, None, &outcome);
+    let weighed = match &outcome.ending {
+        Ending::Completed | Ending::SettleTimeout if config.weigh.enabled => {
+            weigh(&mut backend, config).transpose()
+        }
+        _ => None,
+    };
+    let weighing = weighed.as_ref().and_then(|w| w.as_ref().ok().copied());
+    let volume = weighing
+        .zip(request.terrain)
+        .map(|(w, (_, density))| w.volume_cm3(density).0);
+    let metrics = TrialMetrics::of(routine, "robot", 0, volume, &outcome);
     let retract = match &outcome.ending {
         Ending::Completed | Ending::SettleTimeout | Ending::Interrupted { .. } | Ending::Guard { .. } => {
             retract_out(&mut backend, routine, config, script)
@@ -314,6 +333,17 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
             "the run failed; check the robot, then `shovel robot home` rises and parks the arm".into(),
         ),
     };
+    let (level, words) = match &weighed {
+        Some(Ok(w)) => (Level::Info, describe_weighing(w, request.terrain)),
+        Some(Err(error)) => (Level::Warning, format!("weighing failed: {error}")),
+        None => (
+            Level::Info,
+            "not weighed: the routine did not reach its end, or `[weigh]` is off".to_string(),
+        ),
+    };
+    if let Some(r) = recorder.as_mut() {
+        r.event(outcome.ticks, level, words.clone());
+    }
     if let Some(mut r) = recorder {
         let level = if retract.ok() { Level::Info } else { Level::Warning };
         r.event(outcome.ticks, level, retract.to_string());
@@ -331,7 +361,34 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         last_state: backend.last_state().copied(),
         arm: known_state(&backend),
         retract,
+        weighing,
+        weighed: words,
     })
+}
+
+/// Rests and reads the held load (`[weigh]`); `None` with fewer than two readings.
+fn weigh(backend: &mut Ur5eBackend, config: &RobotConfig) -> Result<Option<Weighing>, Ur5eError> {
+    let settle = (config.weigh.settle_s / DT).round() as usize;
+    let samples = ((config.weigh.window_s / DT).round() as usize).max(2);
+    let mut forces = Vec::with_capacity(samples);
+    backend.vertical_forces_at_rest(settle, samples, &mut forces)?;
+    Ok(Weighing::of(&forces))
+}
+
+/// The weighing in words: the force, the mass, and the volume when the terrain is known.
+fn describe_weighing(w: &Weighing, terrain: Option<(&str, f64)>) -> String {
+    let (mass, mass_se) = w.mass_kg();
+    let volume = match terrain {
+        Some((name, density)) => {
+            let (v, se) = w.volume_cm3(density);
+            format!("; {v:.1} ± {se:.1} cm³ of `{name}` at {density:.0} kg/m³")
+        }
+        None => "; no volume without `--terrain`".to_string(),
+    };
+    format!(
+        "weighed at rest: F_z = {:.3} ± {:.3} N over {} readings → {mass:.4} ± {mass_se:.4} kg held{volume}",
+        w.force_z_n, w.force_z_se_n, w.samples
+    )
 }
 
 /// The rise out of the box, through a freshly uploaded servo program (the routine's ended with

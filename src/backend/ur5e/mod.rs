@@ -180,6 +180,33 @@ impl Ur5eBackend {
         Ok(bias)
     }
 
+    /// After the routine's stop, with the arm at rest: skips `settle_ticks` state packages, then
+    /// collects into `out` the vertical force at the TCP, bias removed and unfiltered, of the
+    /// next `samples`. Sends nothing (the program has ended; the state stream goes on).
+    pub fn vertical_forces_at_rest(
+        &mut self,
+        settle_ticks: usize,
+        samples: usize,
+        out: &mut Vec<f64>,
+    ) -> Result<(), Ur5eError> {
+        out.clear();
+        for k in 0..settle_ticks + samples {
+            let state = self.link.receive()?;
+            if state.emergency_stop() {
+                return Err(Ur5eError::EmergencyStop);
+            }
+            if state.protective_stop() {
+                return Err(Ur5eError::ProtectiveStop);
+            }
+            if k >= settle_ticks {
+                let (_, lever) = self.scoop_and_lever_arm(&state.q);
+                let at_tcp = self.wrench.at_tcp(&Vector6::from(state.tcp_force), &lever) - self.wrench.bias();
+                out.push(at_tcp[2]);
+            }
+        }
+        Ok(())
+    }
+
     /// The scoop pose at joints `q` and the lever arm r = p_tcp − p_flange in base axes: one
     /// forward kinematics for both.
     fn scoop_and_lever_arm(&self, q: &Joints) -> (Pose, Vector3<f64>) {
