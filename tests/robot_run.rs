@@ -347,6 +347,79 @@ fn an_emergency_stop_mid_routine_exits_3_with_a_complete_recording() {
     handle.shutdown();
 }
 
+/// Mid-cut, something changes on the controller that the loop's 2 ms timing cannot live with:
+/// the routine ends (exit 3) with the reason in the message and on `/events`, the arm stopped.
+fn a_mid_run_event_ends_the_routine(last: u8, name: &str, event: impl FnOnce(&EmulatorHandle), said: &str) {
+    let ip = loopback(last);
+    let handle = emulator(ip, "pebbles", 0);
+    let path = temp(&format!("{name}.mcap"));
+    let child = run_command(ip, ABLATION, "raic_pds", Some(&path))
+        .spawn()
+        .expect("start shovel");
+    assert!(wait_for(Duration::from_secs(30), || handle.status().moved));
+    std::thread::sleep(Duration::from_secs(7));
+    event(&handle);
+    let out = child.wait_with_output().expect("wait");
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{name}: {stderr}");
+    assert!(stderr.contains(said), "{name}: {stderr}");
+    let robot = metrics(&out);
+    assert_eq!(robot["ending"], "failed", "{name}: {robot}");
+    assert!(
+        robot["completion"].as_f64().expect("completion") < 100.0,
+        "{name}: {robot}"
+    );
+    let (_, phases, events) = read_back(&path);
+    assert!(
+        phases.iter().any(|p| p == "penetrate"),
+        "{name}: the cut was under way"
+    );
+    assert!(events.iter().any(|e| e.contains(said)), "{name}: {events:?}");
+    assert!(
+        wait_for(Duration::from_secs(3), || handle.status().rested_at_s.is_some()),
+        "{name}: the arm came to rest: {:?}",
+        handle.status()
+    );
+    handle.shutdown();
+}
+
+#[test]
+fn a_speed_scaling_drop_mid_run_ends_the_routine() {
+    a_mid_run_event_ends_the_routine(
+        54,
+        "speed-drop",
+        |handle| handle.set_speed_scaling(0.5),
+        "scaled the arm's speed to 50 %",
+    );
+}
+
+#[test]
+fn a_switch_to_reduced_mode_mid_run_ends_the_routine() {
+    a_mid_run_event_ends_the_routine(
+        55,
+        "reduced-mode",
+        |handle| handle.set_reduced_mode(true),
+        "switched to reduced mode",
+    );
+}
+
+#[test]
+fn a_program_stopped_by_another_client_mid_run_ends_the_routine() {
+    a_mid_run_event_ends_the_routine(
+        56,
+        "stopped-by-another",
+        |handle| {
+            use std::io::{BufRead, BufReader, Write};
+            let mut dashboard = TcpStream::connect(handle.dashboard_address()).expect("the dashboard");
+            dashboard.write_all(b"stop\n").expect("send stop");
+            let mut lines = BufReader::new(dashboard).lines();
+            let _banner = lines.next();
+            assert_eq!(lines.next().and_then(Result::ok).as_deref(), Some("Stopped"));
+        },
+        "the robot program is no longer running",
+    );
+}
+
 #[test]
 fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
     let ip = loopback(43);

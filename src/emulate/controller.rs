@@ -81,6 +81,8 @@ pub struct Controller {
     runtime_state: RuntimeState,
     robot_mode: RobotMode,
     safety: SafetyMode,
+    /// The fraction of full speed the program runs at (`speed_scaling`).
+    speed_scaling: f64,
     pstop_at_s: Option<f64>,
     seen_packages: u64,
     last_input_write_s: Option<f64>,
@@ -113,6 +115,7 @@ impl Controller {
             runtime_state: RuntimeState::Stopped,
             robot_mode: RobotMode::Running,
             safety: SafetyMode::Normal,
+            speed_scaling: 1.0,
             pstop_at_s: None,
             seen_packages: 0,
             last_input_write_s: None,
@@ -171,7 +174,7 @@ impl Controller {
 
     /// Starts (or replaces) shovel's program: it holds the current joints and reports READY.
     pub fn start_program(&mut self, settings: ProgramSettings) -> Result<(), StartRefused> {
-        if self.safety != SafetyMode::Normal {
+        if !matches!(self.safety, SafetyMode::Normal | SafetyMode::Reduced) {
             return Err(StartRefused::ProtectiveStop);
         }
         if self.robot_mode != RobotMode::Running {
@@ -304,6 +307,21 @@ impl Controller {
         Ok(())
     }
 
+    /// Scales the arm's speed to `fraction` (0–1), as the speed slider or a safety limit would:
+    /// reported as `speed_scaling`, and the servo follows at that fraction of its speed.
+    pub fn set_speed_scaling(&mut self, fraction: f64) {
+        self.speed_scaling = fraction.clamp(0.0, 1.0);
+    }
+
+    /// Switches reduced mode on or off (a safety input); no effect in a stop.
+    pub fn set_reduced_mode(&mut self, on: bool) {
+        self.safety = match (self.safety, on) {
+            (SafetyMode::Normal, true) => SafetyMode::Reduced,
+            (SafetyMode::Reduced, false) => SafetyMode::Normal,
+            (other, _) => other,
+        };
+    }
+
     /// Dashboard `restart safety`: clears the stop, and (as on the real controller) the arm
     /// comes back powered off.
     pub fn restart_safety(&mut self) {
@@ -396,8 +414,11 @@ impl Controller {
             Motion::Servo => {
                 if let Some(program) = &self.program {
                     let tau = program.settings.time_constant_s();
+                    // Speed scaling slows the program's time: servoj follows at that fraction.
+                    let scale = self.speed_scaling;
                     for i in 0..6 {
-                        let qd = program.target_velocity[i] + (program.path_start[i] - self.q[i]) / tau;
+                        let qd =
+                            scale * (program.target_velocity[i] + (program.path_start[i] - self.q[i]) / tau);
                         self.qd[i] = qd.clamp(-JOINT_SPEED, JOINT_SPEED);
                     }
                 }
@@ -451,8 +472,11 @@ impl Controller {
         out.elbow_position = ur5e::link_frames(&self.q)[1].translation.vector.into();
         out.robot_mode = self.robot_mode as i32;
         out.safety_mode = self.safety as i32;
+        out.speed_scaling = self.speed_scaling;
         out.safety_status_bits = match self.safety {
             SafetyMode::Normal => 1,
+            // Reduced mode (bit 1).
+            SafetyMode::Reduced => 1 << 1,
             // Protective stopped (bit 2) and stopped due to safety (bit 10).
             SafetyMode::ProtectiveStop => (1 << 2) | (1 << 10),
             // Robot emergency stop (bit 6), emergency stopped (bit 7), stopped due to safety.

@@ -40,6 +40,7 @@ fn robot_mode_name(mode: RobotMode) -> &'static str {
 fn safety_name(safety: SafetyMode) -> &'static str {
     match safety {
         SafetyMode::Normal => "NORMAL",
+        SafetyMode::Reduced => "REDUCED",
         SafetyMode::ProtectiveStop => "PROTECTIVE_STOP",
         SafetyMode::RobotEmergencyStop => "ROBOT_EMERGENCY_STOP",
     }

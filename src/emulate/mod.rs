@@ -310,6 +310,17 @@ impl EmulatorHandle {
         self.shared.lock().controller.emergency_stop();
     }
 
+    /// Scales the emulated arm's speed (the speed slider, or a safety limit): for tests of the
+    /// robot path's mid-run events.
+    pub fn set_speed_scaling(&self, fraction: f64) {
+        self.shared.lock().controller.set_speed_scaling(fraction);
+    }
+
+    /// Switches reduced mode on or off, as a safety input would.
+    pub fn set_reduced_mode(&self, on: bool) {
+        self.shared.lock().controller.set_reduced_mode(on);
+    }
+
     /// The RTDE address (`bind`:30004 by default).
     pub fn rtde_address(&self) -> SocketAddr {
         SocketAddr::new(self.bind, self.ports.rtde)

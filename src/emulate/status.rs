@@ -27,6 +27,8 @@ pub enum RuntimeState {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SafetyMode {
     Normal = 1,
+    /// Reduced mode (a safety input or plane switched the reduced limits on); programs run.
+    Reduced = 2,
     ProtectiveStop = 3,
     /// The robot's emergency-stop button (the teach pendant's): only a test presses it here.
     RobotEmergencyStop = 7,

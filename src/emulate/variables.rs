@@ -79,6 +79,9 @@ pub struct Outputs {
     pub safety_status_bits: u32,
     pub robot_status_bits: u32,
     pub runtime_state: u32,
+    /// The controller's speed scaling (1 at full speed; below after a slider move, a safety
+    /// limit or on request).
+    pub speed_scaling: f64,
     pub int_registers: [i32; REGISTERS],
     pub double_registers: [f64; REGISTERS],
     /// `output_bit_register_64..127`.
@@ -103,6 +106,7 @@ impl Default for Outputs {
             safety_status_bits: 0,
             robot_status_bits: 0,
             runtime_state: 0,
+            speed_scaling: 1.0,
             int_registers: [0; REGISTERS],
             double_registers: [0.0; REGISTERS],
             bit_registers: 0,
@@ -132,6 +136,7 @@ pub enum OutputSource {
     SafetyStatusBits,
     RobotStatusBits,
     RuntimeState,
+    SpeedScaling,
     IntRegister(usize),
     DoubleRegister(usize),
     /// `output_bit_register_N`, N in 64..127.
@@ -173,7 +178,8 @@ impl OutputSource {
             "safety_status_bits" => OutputSource::SafetyStatusBits,
             "robot_status_bits" => OutputSource::RobotStatusBits,
             "runtime_state" => OutputSource::RuntimeState,
-            "speed_scaling" | "target_speed_fraction" => OutputSource::Constant(Value::Double(1.0)),
+            "speed_scaling" => OutputSource::SpeedScaling,
+            "target_speed_fraction" => OutputSource::Constant(Value::Double(1.0)),
             "joint_mode" => OutputSource::Constant(Value::Vector6Int32([JOINT_RUNNING_MODE; 6])),
             "joint_temperatures" => OutputSource::Constant(Value::Vector6d([35.0; 6])),
             "actual_main_voltage" | "actual_robot_voltage" => OutputSource::Constant(Value::Double(48.0)),
@@ -223,6 +229,7 @@ impl Outputs {
             OutputSource::SafetyStatusBits => Value::Uint32(self.safety_status_bits),
             OutputSource::RobotStatusBits => Value::Uint32(self.robot_status_bits),
             OutputSource::RuntimeState => Value::Uint32(self.runtime_state),
+            OutputSource::SpeedScaling => Value::Double(self.speed_scaling),
             OutputSource::IntRegister(i) => Value::Int32(self.int_registers.get(i).copied().unwrap_or(0)),
             OutputSource::DoubleRegister(i) => {
                 Value::Double(self.double_registers.get(i).copied().unwrap_or(0.0))

@@ -38,6 +38,7 @@ pub const STATE_VARIABLES: [&str; 15] = [
 /// `robot_mode` RUNNING, `safety_mode` NORMAL, `runtime_state` PLAYING / STOPPED.
 pub const ROBOT_MODE_RUNNING: i32 = 7;
 pub const SAFETY_MODE_NORMAL: i32 = 1;
+pub const SAFETY_MODE_REDUCED: i32 = 2;
 pub const RUNTIME_PLAYING: u32 = 2;
 /// `safety_status_bits`: protective stop (bit 2) and emergency stops (bits 5, 6, 7).
 pub const BIT_PROTECTIVE_STOP: u32 = 1 << 2;

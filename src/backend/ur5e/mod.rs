@@ -20,7 +20,7 @@ use crate::robot::program::{Command, ProgramState};
 use crate::robot::ur5e::{self, Joints};
 use crate::robot::wrench::{BiasEstimator, WrenchFilter};
 use crate::routine::{Cell, Tool};
-use link::{Link, LinkError, RUNTIME_PLAYING, RobotState};
+use link::{Link, LinkError, RUNTIME_PLAYING, RobotState, SAFETY_MODE_REDUCED};
 use nalgebra::{Vector3, Vector6};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -53,8 +53,27 @@ pub enum Ur5eError {
     ProtectiveStop,
     #[error("an emergency stop during the approach")]
     EmergencyStop,
+    #[error(
+        "the controller scaled the arm's speed to {percent:.0} % (the speed slider, a safety limit or reduced mode's): the loop's 2 ms timing needs 100 %, so the routine ends"
+    )]
+    SpeedScaled { percent: f64 },
+    #[error("the robot switched to reduced mode (a safety input or plane): the routine ends")]
+    ReducedMode,
     #[error("interrupted")]
     Interrupted,
+}
+
+/// Speed scaling below this ends a routine (a rounding margin under 100 %).
+const FULL_SPEED: f64 = 0.999;
+
+/// A mid-run change that ends a routine: reduced mode, or speed scaled below 100 %.
+fn mid_run_change(state: &RobotState) -> Option<Ur5eError> {
+    if state.safety_mode == SAFETY_MODE_REDUCED {
+        return Some(Ur5eError::ReducedMode);
+    }
+    (state.speed_scaling < FULL_SPEED).then_some(Ur5eError::SpeedScaled {
+        percent: state.speed_scaling * 100.0,
+    })
 }
 
 /// The robot, as the loop drives it.
@@ -95,6 +114,9 @@ impl Ur5eBackend {
                 runtime: state.runtime_state,
                 program: state.program_state,
             });
+        }
+        if let Some(change) = mid_run_change(&state) {
+            return Err(change);
         }
         Ok(state)
     }
@@ -277,6 +299,8 @@ impl Backend for Ur5eBackend {
                 runtime: robot.runtime_state,
                 program: robot.program_state,
             });
+        } else if let Some(change) = mid_run_change(&robot) {
+            return Err(change);
         } else {
             Safety::Normal
         };
@@ -305,5 +329,49 @@ impl Backend for Ur5eBackend {
                 return Err(Ur5eError::StopTimeout);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn running(safety_mode: i32, speed_scaling: f64) -> RobotState {
+        RobotState {
+            timestamp: 0.0,
+            q: [0.0; 6],
+            qd: [0.0; 6],
+            tcp_pose: [0.0; 6],
+            tcp_force: [0.0; 6],
+            target_q: [0.0; 6],
+            robot_mode: link::ROBOT_MODE_RUNNING,
+            safety_mode,
+            safety_bits: 1,
+            runtime_state: RUNTIME_PLAYING,
+            robot_status_bits: 0,
+            speed_scaling,
+            speed_fraction: 1.0,
+            program_state: ProgramState::Servoing.code(),
+            applied_sequence: 0,
+        }
+    }
+
+    /// Reduced mode and any speed scaling below 100 % (beyond rounding) end a routine; full
+    /// speed in normal mode does not.
+    #[test]
+    fn reduced_mode_and_scaled_speed_end_a_routine_and_full_speed_does_not() {
+        assert!(mid_run_change(&running(link::SAFETY_MODE_NORMAL, 1.0)).is_none());
+        assert!(mid_run_change(&running(link::SAFETY_MODE_NORMAL, 0.9995)).is_none());
+        assert!(matches!(
+            mid_run_change(&running(SAFETY_MODE_REDUCED, 1.0)),
+            Some(Ur5eError::ReducedMode)
+        ));
+        match mid_run_change(&running(link::SAFETY_MODE_NORMAL, 0.5)) {
+            Some(error @ Ur5eError::SpeedScaled { .. }) => {
+                assert!(error.to_string().contains("speed to 50 %"), "{error}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(mid_run_change(&running(link::SAFETY_MODE_NORMAL, 0.998)).is_some());
     }
 }
