@@ -636,23 +636,7 @@ mod tests {
 
     /// A controller ready for a routine: RUNNING, NORMAL, no program playing, slider at 100 %.
     fn ready() -> RobotState {
-        RobotState {
-            timestamp: 0.0,
-            q: [0.0; 6],
-            qd: [0.0; 6],
-            tcp_pose: [0.0; 6],
-            tcp_force: [0.0; 6],
-            target_q: [0.0; 6],
-            robot_mode: ROBOT_MODE_RUNNING,
-            safety_mode: SAFETY_MODE_NORMAL,
-            safety_bits: 1,
-            runtime_state: 1,
-            robot_status_bits: 0,
-            speed_scaling: 1.0,
-            speed_fraction: 1.0,
-            program_state: 0,
-            applied_sequence: 0,
-        }
+        RobotState::idle_for_tests()
     }
 
     /// Each reason the robot may not start, in the order they are checked, and none when ready.

@@ -69,6 +69,31 @@ pub struct RobotState {
     pub applied_sequence: i32,
 }
 
+#[cfg(test)]
+impl RobotState {
+    /// A controller ready for a routine, for tests: RUNNING, NORMAL, no program playing, at
+    /// full speed, the arm at zero joints.
+    pub(crate) fn idle_for_tests() -> RobotState {
+        RobotState {
+            timestamp: 0.0,
+            q: [0.0; 6],
+            qd: [0.0; 6],
+            tcp_pose: [0.0; 6],
+            tcp_force: [0.0; 6],
+            target_q: [0.0; 6],
+            robot_mode: ROBOT_MODE_RUNNING,
+            safety_mode: SAFETY_MODE_NORMAL,
+            safety_bits: 1,
+            runtime_state: 1,
+            robot_status_bits: 0,
+            speed_scaling: 1.0,
+            speed_fraction: 1.0,
+            program_state: 0,
+            applied_sequence: 0,
+        }
+    }
+}
+
 impl RobotState {
     pub fn protective_stop(&self) -> bool {
         self.safety_bits & BIT_PROTECTIVE_STOP != 0

@@ -336,23 +336,14 @@ impl Backend for Ur5eBackend {
 mod tests {
     use super::*;
 
+    /// The program servoing, in `safety_mode`, at `speed_scaling`.
     fn running(safety_mode: i32, speed_scaling: f64) -> RobotState {
         RobotState {
-            timestamp: 0.0,
-            q: [0.0; 6],
-            qd: [0.0; 6],
-            tcp_pose: [0.0; 6],
-            tcp_force: [0.0; 6],
-            target_q: [0.0; 6],
-            robot_mode: link::ROBOT_MODE_RUNNING,
             safety_mode,
-            safety_bits: 1,
-            runtime_state: RUNTIME_PLAYING,
-            robot_status_bits: 0,
             speed_scaling,
-            speed_fraction: 1.0,
+            runtime_state: RUNTIME_PLAYING,
             program_state: ProgramState::Servoing.code(),
-            applied_sequence: 0,
+            ..RobotState::idle_for_tests()
         }
     }
 
