@@ -66,6 +66,9 @@ mod tests {
         assert!((se - expected_se).abs() < 1e-9, "{se} vs {expected_se}");
         let (mass, _) = weighing.mass_kg();
         assert!((mass - density * volume_m3).abs() < 1e-12);
+        // Two readings are the fewest with a scatter; one has none.
         assert_eq!(Weighing::of(&[1.0]), None);
+        let two = Weighing::of(&[-1.0, -3.0]).expect("two readings");
+        assert_eq!((two.force_z_n, two.force_z_se_n, two.samples), (-2.0, 1.0, 2));
     }
 }
