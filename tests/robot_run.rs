@@ -76,7 +76,7 @@ fn robot_command(subcommand: &str, ip: IpAddr, args: &[&str]) -> Output {
 /// How far the emulated arm's scoop (the stdlib's, on the stdlib's cell) is below the cell's
 /// clearance height: 0 when its edge and flange are at or above it.
 fn below_clearance(joints: &[f64; 6]) -> f64 {
-    let (cell, tool) = shovel::check::equipment::default_equipment().expect("the stdlib's equipment");
+    let (cell, tool) = shovel::check::equipment::lab_equipment().expect("the stdlib's lab cell and scoop");
     shovel::robot::retract::rise_needed(joints, &tool, &cell)
 }
 

@@ -88,17 +88,6 @@ pub fn read_tool(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Tool> {
     })
 }
 
-/// The cell and tool a routine gets when it names none (`std::defaults::routine`): what the
-/// robot commands that run no routine (`shovel robot status`, `home`) assume without a script.
-pub fn default_equipment() -> Option<(Cell, Tool)> {
-    let mut ws = Workspace::new();
-    let defaults = ws.routine_defaults().clone();
-    let mut diags = Vec::new();
-    let cell = defaults.get("cell").and_then(|n| read_cell(n, &mut diags));
-    let tool = defaults.get("tool").and_then(|n| read_tool(n, &mut diags));
-    Some((cell?, tool?)).filter(|_| diags.is_empty())
-}
-
 pub fn read_cell(node: &Node, diags: &mut Vec<Diagnostic>) -> Option<Cell> {
     let (name, map) = item_parts(node);
     let map = map?;

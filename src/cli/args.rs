@@ -448,7 +448,7 @@ pub struct RobotTarget {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// A `.dig` script whose routine names the tool and cell on the arm (default: the
-    /// stdlib's, `std::defaults::routine`).
+    /// stdlib's `std::cell::lab` and `std::tools::scoop`, what routines get by default).
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// The routine of `--script` (may be omitted when the script has one).

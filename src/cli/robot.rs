@@ -1,6 +1,6 @@
 //! `shovel robot status|home|unlock HOST [--config FILE] [--script FILE [--routine R]]`: the
 //! robot between routines ([`crate::run::park`]). The tool and cell come from the script's
-//! routine, or from the stdlib's defaults. Exit codes as `run`'s: 0 done; 1 a file or preflight
+//! routine, or the stdlib's lab cell and scoop. Exit codes as `run`'s: 0 done; 1 a file or preflight
 //! refused (nothing moved); 3 the robot or its link refused or failed; 130 on Ctrl-C (`home`),
 //! after stopping the arm.
 
@@ -8,7 +8,7 @@ use super::args::{Format, RobotArgs, RobotCommand, RobotHost, RobotTarget};
 use super::failure::{Failure, Outcome};
 use super::run::robot_config;
 use super::{interrupt, load, stdio};
-use crate::check::equipment::default_equipment;
+use crate::check::equipment::lab_equipment;
 use crate::robot::config::RobotConfig;
 use crate::routine::{Cell, Tool};
 use crate::run::park::{self, ArmStatus, ParkRequest};
@@ -37,8 +37,7 @@ impl Setup {
                 let loaded = load::routine(file, target.routine.as_deref())?;
                 (loaded.routine.cell, loaded.routine.tool)
             }
-            None => default_equipment()
-                .ok_or_else(|| Failure::user("the stdlib's default cell and tool do not check"))?,
+            None => lab_equipment().map_err(Failure::user)?,
         };
         Ok(Setup { config, tool, cell })
     }

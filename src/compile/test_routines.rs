@@ -111,7 +111,7 @@ pub(crate) fn with_dive(mut routine: Routine, curve: f64) -> Routine {
 
 /// The stdlib's own cell and scoop, as routines get them.
 pub(crate) fn stdlib_equipment() -> (Cell, Tool) {
-    crate::check::equipment::default_equipment().expect("std::defaults::routine's cell and tool")
+    crate::check::equipment::lab_equipment().expect("std::cell::lab and std::tools::scoop")
 }
 
 /// The paper routine with the stdlib's scoop and cell: what a script's routine runs with.
