@@ -5,15 +5,16 @@
 //! unlock, which the controller allows 5 s after the stop). Like a routine, nothing moves
 //! before its plan has passed every check.
 
-use super::robot::{MotionFailure, RobotError, RobotReport, abnormal, arm_state, known_state, resolve};
+use super::robot::{
+    MotionFailure, RobotError, RobotReport, abnormal, arm_state, known_state, resolve, stream_once_ready,
+    upload_program,
+};
 use crate::backend::Backend;
 use crate::backend::ur5e::Ur5eBackend;
 use crate::backend::ur5e::dashboard::Dashboard;
 use crate::backend::ur5e::link::{Link, RobotState};
-use crate::backend::ur5e::script::upload;
 use crate::geometry::Pose;
 use crate::robot::config::RobotConfig;
-use crate::robot::program::program;
 use crate::robot::retract;
 use crate::robot::ur5e;
 use crate::robot::wrench::WrenchFilter;
@@ -98,22 +99,10 @@ pub fn home(request: &ParkRequest<'_>, interrupt: &AtomicBool) -> Result<Homed, 
     let targets = homing.targets();
     let config = request.config;
     let script = resolve(request.host, config.ports.script)?;
-    upload(
-        script,
-        &program(&config.servo, &config.payload),
-        config.link.connect_timeout(),
-    )
-    .map_err(RobotError::Upload)?;
+    upload_program(script, config).map_err(RobotError::Upload)?;
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, 0.0);
     let mut backend = Ur5eBackend::new(link, request.tool, request.cell, wrench);
-    let moved = backend
-        .wait_until_ready()
-        .map_err(|e| ("starting the robot program", e))
-        .and_then(|_| {
-            backend
-                .stream(&targets, interrupt, |_, _, _| {})
-                .map_err(|e| ("the move home", e))
-        });
+    let moved = stream_once_ready(&mut backend, &targets, interrupt, "the move home");
     let stopped = backend.stop();
     match moved {
         Ok(()) => match stopped {

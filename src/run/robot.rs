@@ -259,12 +259,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         r.event(0, Level::Info, config.payload.to_string());
     }
     let script = resolve(request.host, config.ports.script)?;
-    upload(
-        script,
-        &program(&config.servo, &config.payload),
-        config.link.connect_timeout(),
-    )
-    .map_err(RobotError::Upload)?;
+    upload_program(script, config).map_err(RobotError::Upload)?;
 
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
     let mut backend = Ur5eBackend::new(link, &routine.tool, &routine.cell, wrench);
@@ -424,22 +419,11 @@ fn retract_out(
     let edge_z = top.translation.vector.z;
     let rise_m = edge_z - backend.scoop_pose(&state.q).translation.vector.z;
     let targets: Vec<_> = rise.iter().map(|(_, q)| *q).collect();
-    if let Err(error) = upload(
-        script,
-        &program(&config.servo, &config.payload),
-        config.link.connect_timeout(),
-    ) {
+    if let Err(error) = upload_program(script, config) {
         return Retract::Failed(format!("{error}; the arm did not move"));
     }
     let never = AtomicBool::new(false);
-    let moved = backend
-        .wait_until_ready()
-        .map_err(|e| ("starting the robot program", e))
-        .and_then(|_| {
-            backend
-                .stream(&targets, &never, |_, _, _| {})
-                .map_err(|e| ("the rise to the clearance height", e))
-        });
+    let moved = stream_once_ready(backend, &targets, &never, "the rise to the clearance height");
     let stopped = backend.stop();
     match (moved, stopped) {
         (Ok(()), Ok(())) => Retract::Done { rise_m, edge_z },
@@ -512,6 +496,31 @@ fn approach_entry(
         .stream(&hold, interrupt, |_, _, _| {})
         .map_err(|e| ("settling at the entry point", e))?;
     Ok(bias)
+}
+
+/// Uploads the servo program the settings describe to the script port at `script`.
+pub(super) fn upload_program(script: SocketAddr, config: &RobotConfig) -> Result<(), UploadError> {
+    upload(
+        script,
+        &program(&config.servo, &config.payload),
+        config.link.connect_timeout(),
+    )
+}
+
+/// Waits for a freshly uploaded program to report ready, then streams `targets` through it;
+/// a failure names the step (`during` for the stream).
+pub(super) fn stream_once_ready(
+    backend: &mut Ur5eBackend,
+    targets: &[crate::robot::ur5e::Joints],
+    interrupt: &AtomicBool,
+    during: &'static str,
+) -> Result<(), (&'static str, Ur5eError)> {
+    backend
+        .wait_until_ready()
+        .map_err(|e| ("starting the robot program", e))?;
+    backend
+        .stream(targets, interrupt, |_, _, _| {})
+        .map_err(|e| (during, e))
 }
 
 /// What is known of the arm after a failure, for the message.
