@@ -25,6 +25,7 @@ mod readme;
 mod record_cli;
 mod recording;
 mod reference;
+mod robot_realistic;
 mod robot_run;
 mod script_tests;
 mod sim_cli;

@@ -21,18 +21,18 @@ use std::process::{Child, Command, Output, Stdio};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-const ABLATION: &str = "scripts/paper/ablation.dig";
+pub(crate) const ABLATION: &str = "scripts/paper/ablation.dig";
 const FAST: &str = "tests/fixtures/robot/fast.toml";
 const SLOW_DESCENT: &str = "tests/fixtures/robot/slow_descent.toml";
 /// The program's watchdog at the default 50 Hz, plus the one 2 ms cycle in which the controller
 /// sees the deadline pass (and a rounding margin: controller times are sums of 2 ms steps).
 const WATCHDOG_PERIOD_S: f64 = 1.0 / 50.0 + 0.002 + 1e-9;
 
-fn loopback(last: u8) -> IpAddr {
+pub(crate) fn loopback(last: u8) -> IpAddr {
     IpAddr::V4(Ipv4Addr::new(127, 0, 0, last))
 }
 
-fn temp(name: &str) -> PathBuf {
+pub(crate) fn temp(name: &str) -> PathBuf {
     support::temp("robot", name)
 }
 
@@ -49,7 +49,13 @@ fn run_command(ip: IpAddr, file: &str, routine: &str, record: Option<&Path>) -> 
 }
 
 /// `run_command` with another settings file.
-fn run_with_config(ip: IpAddr, file: &str, routine: &str, config: &str, record: Option<&Path>) -> Command {
+pub(crate) fn run_with_config(
+    ip: IpAddr,
+    file: &str,
+    routine: &str,
+    config: &str,
+    record: Option<&Path>,
+) -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_shovel"));
     command
         .args(["run", file, "--robot", &ip.to_string(), "--routine", routine])
@@ -93,7 +99,7 @@ fn never_moved(handle: &EmulatorHandle) -> shovel::emulate::Status {
     status
 }
 
-fn metrics(out: &Output) -> serde_json::Value {
+pub(crate) fn metrics(out: &Output) -> serde_json::Value {
     let stdout = text(&out.stdout);
     let line = stdout
         .lines()
@@ -121,7 +127,7 @@ fn simulated(routine: &str, terrain: &str) -> TrialMetrics {
 }
 
 /// Polls `done` every 10 ms until it holds or `limit` passes.
-fn wait_for(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
+pub(crate) fn wait_for(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
     let until = Instant::now() + limit;
     while Instant::now() < until {
         if done() {
@@ -142,7 +148,7 @@ fn signal(child: &Child, name: &str) {
 
 /// Message counts per topic and the `/phase` values in order, read with the mcap crate; the
 /// official Python reader checks the same file when `.ci/run` provides it.
-fn read_back(path: &Path) -> (BTreeMap<String, usize>, Vec<String>, Vec<String>) {
+pub(crate) fn read_back(path: &Path) -> (BTreeMap<String, usize>, Vec<String>, Vec<String>) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     mcap::Summary::read(&bytes)
         .expect("a summary section")

@@ -73,6 +73,11 @@ impl Arm {
         self.branch
     }
 
+    /// The fastest a joint may turn (rad/s, the cell's).
+    pub fn joint_speed(&self) -> f64 {
+        self.joint_speed
+    }
+
     /// Places the arm at `joints`, at rest.
     pub fn place(&mut self, joints: &Joints) {
         self.joints = *joints;

@@ -4,6 +4,7 @@
 
 pub mod arm;
 pub mod pstop;
+pub mod realistic;
 pub mod sim;
 pub mod ur5e;
 

@@ -11,9 +11,11 @@
 
 use super::arm::{Arm, ArmError};
 use super::pstop::ProtectiveStop;
+use super::realistic::{ArmModel, FtSensor, ServoLag};
 use super::{Backend, Safety, State};
 use crate::geometry::Pose;
-use crate::robot::ur5e::Joints;
+use crate::robot::ur5e::{self, Joints};
+use crate::robot::wrench::{lever_arm, shift_to_tcp};
 use crate::routine::{Cell, Tool};
 use crate::terrain::TerrainModel;
 use crate::trajectory::DT;
@@ -79,6 +81,38 @@ pub struct SimBackend<M: Medium> {
     /// what happens mid-run (Ctrl-C). `None` runs as fast as the CPU allows.
     pacing: Option<Instant>,
     realtime: bool,
+    /// The realistic arm and sensor (`sim --arm realistic`); `None`: the ideal arm.
+    realistic: Option<RealisticArm>,
+}
+
+/// The realistic arm of [`super::realistic`] in the simulator: `arm` solves each command for
+/// the joint targets (and enforces their limits, as preflight does), the servo follows them
+/// late, and the tool is where the servo's joints put it. The sensor's readings reach the loop
+/// as the robot backend delivers them: shifted to the TCP, less a bias averaged at rest at the
+/// start.
+#[derive(Clone)]
+struct RealisticArm {
+    lookahead_time_s: f64,
+    gain: f64,
+    bias_samples: usize,
+    servo: ServoLag,
+    sensor: FtSensor,
+    joints: Joints,
+    joint_velocity: Joints,
+    bias: Vector6<f64>,
+}
+
+impl RealisticArm {
+    /// What the sensor reports (shifted to the TCP, bias off) for the true `wrench` at the TCP
+    /// (world axes) with the servo's joints where they are.
+    fn report(&mut self, wrench: &Vector6<f64>, tool: &crate::routine::Tool) -> Vector6<f64> {
+        let flange = ur5e::forward(&self.joints);
+        let lever = lever_arm(&flange, &(flange * tool.flange.inverse()));
+        // About the flange, as the controller reports: τ_flange = τ_tcp + r × F.
+        let about_flange = shift_to_tcp(wrench, &-lever);
+        let raw = self.sensor.read(&about_flange.into(), &flange.rotation, DT);
+        shift_to_tcp(&Vector6::from(raw), &lever) - self.bias
+    }
 }
 
 impl<M: Medium> SimBackend<M> {
@@ -95,7 +129,31 @@ impl<M: Medium> SimBackend<M> {
             stop_cause: None,
             pacing: None,
             realtime: false,
+            realistic: None,
         }
+    }
+
+    /// Runs on `model`; with the realistic one the servo follows with `lookahead_time_s` and
+    /// `gain` (the `[servo]` settings a robot run sends), and the bias is the mean of
+    /// `bias_samples` readings at rest at the start (`[wrench] bias_samples`).
+    pub fn with_arm(
+        mut self,
+        model: &ArmModel,
+        lookahead_time_s: f64,
+        gain: f64,
+        bias_samples: usize,
+    ) -> SimBackend<M> {
+        self.realistic = model.sensor().map(|settings| RealisticArm {
+            lookahead_time_s,
+            gain,
+            bias_samples: bias_samples.max(1),
+            servo: ServoLag::new(lookahead_time_s, gain, DT, &[0.0; 6]),
+            sensor: FtSensor::new(*settings),
+            joints: [0.0; 6],
+            joint_velocity: [0.0; 6],
+            bias: Vector6::zeros(),
+        });
+        self
     }
 
     /// Paces the simulation at the robot's rate (one tick per 2 ms of wall-clock time).
@@ -109,13 +167,40 @@ impl<M: Medium> SimBackend<M> {
     /// Stops the arm where it is and keeps why.
     fn protective_stop(&mut self, force: f64, torque: f64, joint: Option<ArmError>) {
         self.safety = Safety::ProtectiveStop;
-        self.arm.halt();
+        self.halt();
         self.stop_cause = Some(StopCause {
             tick: self.tick,
             force,
             torque,
             joint,
         });
+    }
+}
+
+impl<M: Medium> SimBackend<M> {
+    /// The arm stops where it is: its joints stay, their velocities drop to zero, and the
+    /// realistic servo forgets the targets in flight.
+    fn halt(&mut self) {
+        self.arm.halt();
+        if let Some(real) = self.realistic.as_mut() {
+            real.joint_velocity = [0.0; 6];
+            real.servo.hold(&real.joints);
+        }
+    }
+
+    /// Where the tool is after this period's command (already solved into `arm.joints`): the
+    /// commanded pose itself for the ideal arm, where the servo's joints put it otherwise.
+    fn follow_servo(&mut self, commanded: &Pose) -> Pose {
+        let Some(real) = self.realistic.as_mut() else {
+            return *commanded;
+        };
+        real.joint_velocity =
+            real.servo
+                .step(&real.joints, &self.arm.joints, 1.0, self.arm.joint_speed(), DT);
+        for (q, v) in real.joints.iter_mut().zip(real.joint_velocity) {
+            *q += v * DT;
+        }
+        ur5e::forward(&real.joints) * self.arm.tool.flange.inverse()
     }
 }
 
@@ -132,14 +217,33 @@ impl<M: Medium> Backend for SimBackend<M> {
         self.tick = 0;
         self.stop_cause = None;
         self.pacing = self.realtime.then(Instant::now);
+        if let Some(real) = self.realistic.as_mut() {
+            real.servo = ServoLag::new(real.lookahead_time_s, real.gain, DT, joints);
+            real.joints = *joints;
+            real.joint_velocity = [0.0; 6];
+            real.bias = Vector6::zeros();
+            let mut sum = Vector6::zeros();
+            for _ in 0..real.bias_samples {
+                sum += real.report(&Vector6::zeros(), &self.arm.tool);
+            }
+            real.bias = sum / real.bias_samples as f64;
+        }
         Ok(())
     }
 
     fn read(&mut self, state: &mut State) -> Result<(), ArmError> {
         state.pose = self.pose;
         state.wrench = self.wrench;
-        state.joints = self.arm.joints;
-        state.joint_velocity = self.arm.joint_velocity;
+        match &self.realistic {
+            Some(real) => {
+                state.joints = real.joints;
+                state.joint_velocity = real.joint_velocity;
+            }
+            None => {
+                state.joints = self.arm.joints;
+                state.joint_velocity = self.arm.joint_velocity;
+            }
+        }
         state.safety = self.safety;
         Ok(())
     }
@@ -167,10 +271,15 @@ impl<M: Medium> Backend for SimBackend<M> {
             }
             other => other?,
         }
-        let raw = self.medium.step(&self.pose, pose, DT);
-        self.pose = *pose;
-        let reading = self.pstop.read(&raw, pose);
-        self.wrench = reading.wrench;
+        let pose = self.follow_servo(pose);
+        let raw = self.medium.step(&self.pose, &pose, DT);
+        self.pose = pose;
+        let reading = self.pstop.read(&raw, &pose);
+        // The safety system acts on the true wrench; the loop reads the sensor's report of it.
+        self.wrench = match self.realistic.as_mut() {
+            Some(real) => real.report(&reading.wrench, &self.arm.tool),
+            None => reading.wrench,
+        };
         self.last_reading = (reading.force, reading.torque);
         if reading.tripped {
             self.protective_stop(reading.force, reading.torque, None);
@@ -179,7 +288,7 @@ impl<M: Medium> Backend for SimBackend<M> {
     }
 
     fn stop(&mut self) -> Result<(), ArmError> {
-        self.arm.halt();
+        self.halt();
         Ok(())
     }
 }
@@ -489,3 +598,7 @@ mod tests {
         assert_eq!(backend.safety, Safety::Normal);
     }
 }
+
+#[cfg(test)]
+#[path = "sim_realistic_tests.rs"]
+mod realistic_tests;

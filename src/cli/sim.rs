@@ -1,6 +1,7 @@
 //! `shovel sim FILE [--routine R] [--terrain T] [--controller C] [--trials N] [--seed S]
-//! [--record OUT.mcap] [--format text|json]`: preflight as in `check`, then N trials on the
-//! simulator, trial k with seed S + k; a table of mean ± sd, or one JSON line per trial
+//! [--record OUT.mcap] [--format text|json] [--arm ideal|realistic …] [--config FILE]`:
+//! preflight as in `check`, then N trials on the simulator (the ideal arm, or the realistic one
+//! of docs/realistic.md), trial k with seed S + k (the terrain's and the sensor's); a table of mean ± sd, or one JSON line per trial
 //! (`--format json`, or its older spelling `--json`). A P-stop
 //! is a result (exit 0), and so is a joint the simulated safety system stops; a guard trip or an
 //! unreachable pose in simulation is a user error (exit 1);
@@ -16,11 +17,13 @@ use crate::record::{PstopLimits, Recorder, RunInfo};
 use crate::robot::preflight::HOME;
 use crate::run::Ending;
 use crate::run::metrics::TrialMetrics;
-use crate::run::simulate::{Pace, load_sag_m, simulate_trial, unsettled_beyond_sag};
+use crate::run::simulate::{Pace, SimArm, TrialSetup, load_sag_m, simulate_trial_on, unsettled_beyond_sag};
 use rayon::prelude::*;
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
+    let config = super::run::robot_config(request.config.as_deref())?;
+    let arm = SimArm::of(request.arm.model(0).map_err(Failure::usage)?, &config);
     let inputs = outputs::inputs(&loaded.ws.sources);
     outputs::refuse_overwriting("--record", request.record.as_deref(), &inputs)?;
     let terrain = loaded.terrain("--terrain", &request.terrain)?;
@@ -77,7 +80,14 @@ pub(super) fn run(request: &SimArgs) -> Outcome {
                 (
                     k,
                     seed,
-                    simulate_trial(routine, &planned, &terrain, seed, pace, record, &interrupt),
+                    simulate_trial_on(
+                        routine,
+                        &planned,
+                        &terrain,
+                        &TrialSetup { seed, pace, arm },
+                        record,
+                        &interrupt,
+                    ),
                 )
             })
             .collect();

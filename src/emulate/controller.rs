@@ -18,6 +18,7 @@
 
 use super::program::{DEFAULT_STOP_DECELERATION, ProgramSettings};
 use crate::backend::pstop::ProtectiveStop;
+use crate::backend::realistic::{ArmModel, FtSensor, ServoLag};
 use crate::backend::sim::Medium;
 use crate::geometry::{Pose, diff};
 use crate::robot::preflight::HOME;
@@ -38,11 +39,14 @@ pub const CYCLE_S: f64 = 0.002;
 /// real controller.
 pub const UNLOCK_DELAY_S: f64 = 5.0;
 
-/// The built-in F/T sensor's zero offset the emulator adds to `actual_TCP_force` (N, N·m, base
-/// axes, torques about the flange). Real sensors drift by a few newtons (the UR5e's precision is
-/// ±3.5 N / ±0.2 N·m); the offset is constant so that shovel's bias measured at rest removes it
-/// exactly, which the driver's bias subtraction relies on.
-pub const SENSOR_BIAS: [f64; 6] = [1.5, -2.0, 2.5, 0.08, -0.05, 0.03];
+pub use crate::backend::realistic::sensor::SENSOR_BIAS;
+
+/// A change of the speed slider at a controller time (`shovel emulate --speed-scaling`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedChange {
+    pub at_s: f64,
+    pub fraction: f64,
+}
 
 /// What the running program holds between cycles.
 #[derive(Debug, Clone, Copy)]
@@ -94,6 +98,19 @@ pub struct Controller {
     unreported_stop: Option<StopReport>,
     flange: Pose,
     outputs: Outputs,
+    /// The realistic model's servo (one per program, for its lookahead and gain) and sensor;
+    /// `None` in the ideal model.
+    realistic: Option<Realistic>,
+    /// Speed-slider changes still to come, in time order.
+    speed_schedule: Vec<SpeedChange>,
+}
+
+/// The realistic arm's state ([`crate::backend::realistic`]).
+struct Realistic {
+    servo: Option<ServoLag>,
+    sensor: FtSensor,
+    /// The tool's true mass (kg): what the set payload leaves unmodelled is the difference.
+    tool_mass_kg: Option<f64>,
 }
 
 impl Controller {
@@ -126,9 +143,40 @@ impl Controller {
             unreported_stop: None,
             flange,
             outputs: Outputs::default(),
+            realistic: None,
+            speed_schedule: Vec::new(),
         };
         controller.publish([0.0; 6], &[0.0; 6], &nalgebra::Vector6::zeros());
         controller
+    }
+
+    /// Runs the arm and sensor on `model`; with the realistic one, `tool_mass_kg` is the tool's
+    /// true mass, whose weight beyond the payload a program sets is in every reading (`None`:
+    /// the payload is always right).
+    pub fn set_arm(&mut self, model: &ArmModel, tool_mass_kg: Option<f64>) {
+        self.realistic = model.sensor().map(|settings| Realistic {
+            servo: None,
+            sensor: FtSensor::new(*settings),
+            tool_mass_kg,
+        });
+        self.set_unmodelled_mass();
+    }
+
+    /// Changes the speed slider at the given controller times (sorted here).
+    pub fn set_speed_schedule(&mut self, mut changes: Vec<SpeedChange>) {
+        changes.sort_by(|a, b| b.at_s.total_cmp(&a.at_s));
+        self.speed_schedule = changes;
+    }
+
+    /// The realistic sensor's unmodelled mass: the tool's minus the payload set (none: zero).
+    fn set_unmodelled_mass(&mut self) {
+        let payload = self.last_program.and_then(|p| p.payload);
+        if let Some(realistic) = self.realistic.as_mut() {
+            let set_kg = payload.map_or(0.0, |p| p.mass_kg);
+            let cog_m = payload.map_or([0.0; 3], |p| p.cog_m);
+            let mass_kg = realistic.tool_mass_kg.map_or(0.0, |tool| tool - set_kg);
+            realistic.sensor.set_unmodelled_mass(mass_kg, cog_m);
+        }
     }
 
     /// The last program's end if it has not been taken yet (each end is reported once).
@@ -190,6 +238,15 @@ impl Controller {
             last_write_s: now,
         });
         self.last_program = Some(settings);
+        if let Some(realistic) = self.realistic.as_mut() {
+            realistic.servo = Some(ServoLag::new(
+                settings.lookahead_time_s,
+                settings.gain,
+                CYCLE_S,
+                &self.q,
+            ));
+        }
+        self.set_unmodelled_mass();
         self.motion = Motion::Servo;
         self.program_state = ProgramState::Ready;
         self.runtime_state = RuntimeState::Playing;
@@ -335,6 +392,10 @@ impl Controller {
     pub fn cycle(&mut self, inputs: &InputBank) {
         self.cycles += 1;
         let now = self.time_s();
+        while let Some(change) = self.speed_schedule.last().filter(|c| c.at_s <= now + 1e-9) {
+            self.speed_scaling = change.fraction.clamp(0.0, 1.0);
+            self.speed_schedule.pop();
+        }
         if inputs.packages != self.seen_packages {
             self.seen_packages = inputs.packages;
             self.last_input_write_s = Some(now);
@@ -412,10 +473,13 @@ impl Controller {
         match self.motion {
             Motion::AtRest => self.qd = [0.0; 6],
             Motion::Servo => {
-                if let Some(program) = &self.program {
+                // Speed scaling slows the program's time: servoj follows at that fraction.
+                let scale = self.speed_scaling;
+                let servo = self.realistic.as_mut().and_then(|r| r.servo.as_mut());
+                if let (Some(program), Some(servo)) = (&self.program, servo) {
+                    self.qd = servo.step(&self.q, &program.target, scale, JOINT_SPEED, CYCLE_S);
+                } else if let Some(program) = &self.program {
                     let tau = program.settings.time_constant_s();
-                    // Speed scaling slows the program's time: servoj follows at that fraction.
-                    let scale = self.speed_scaling;
                     for i in 0..6 {
                         let qd =
                             scale * (program.target_velocity[i] + (program.path_start[i] - self.q[i]) / tau);
@@ -468,7 +532,10 @@ impl Controller {
         let tcp = (self.flange * self.tool_flange_inverse).translation.vector;
         let torque = Vector3::new(wrench[3], wrench[4], wrench[5]) + (tcp - position).cross(&force);
         let measured = [force.x, force.y, force.z, torque.x, torque.y, torque.z];
-        out.tcp_force = std::array::from_fn(|i| measured[i] + SENSOR_BIAS[i]);
+        out.tcp_force = match self.realistic.as_mut() {
+            Some(realistic) => realistic.sensor.read(&measured, &self.flange.rotation, CYCLE_S),
+            None => std::array::from_fn(|i| measured[i] + SENSOR_BIAS[i]),
+        };
         out.elbow_position = ur5e::link_frames(&self.q)[1].translation.vector.into();
         out.robot_mode = self.robot_mode as i32;
         out.safety_mode = self.safety as i32;
@@ -500,3 +567,7 @@ pub(crate) fn in_air() -> Controller {
     let (cell, tool) = crate::check::equipment::lab_equipment().expect("stdlib equipment");
     Controller::new(&tool, &cell, Box::new(crate::backend::sim::Air))
 }
+
+#[cfg(test)]
+#[path = "realistic_tests.rs"]
+mod realistic_tests;

@@ -15,11 +15,12 @@ pub mod variables;
 
 pub use status::{ProgramState, RuntimeState, SafetyMode, Status, StopReason, StopReport};
 
+use crate::backend::realistic::ArmModel;
 use crate::backend::sim::{Air, Medium};
 use crate::routine::{Cell, Tool};
 use crate::terrain::TerrainModel;
 use crate::terrain::spec::Terrain;
-use controller::{CYCLE_S, Controller};
+use controller::{CYCLE_S, Controller, SpeedChange};
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -72,6 +73,13 @@ pub struct EmulatorOptions {
     pub tool: Tool,
     pub cell: Cell,
     pub ports: Ports,
+    /// The arm and sensor model (`--arm`): ideal, or realistic with its sensor's settings.
+    pub arm: ArmModel,
+    /// The tool's true mass (kg, `--tool-mass-kg`): with the realistic sensor, its weight beyond
+    /// the payload a program sets is in every reading. `None`: the payload is always right.
+    pub tool_mass_kg: Option<f64>,
+    /// Speed-slider changes at controller times (`--speed-scaling AT_S:FRACTION`).
+    pub speed_schedule: Vec<SpeedChange>,
 }
 
 impl EmulatorOptions {
@@ -85,6 +93,9 @@ impl EmulatorOptions {
             tool,
             cell,
             ports: Ports::default(),
+            arm: ArmModel::Ideal,
+            tool_mass_kg: None,
+            speed_schedule: Vec::new(),
         }
     }
 }
@@ -172,9 +183,12 @@ impl Emulator {
             bind("the secondary script port", ports.script[1])?,
             bind("the real-time script port", ports.script[2])?,
         ];
+        let mut controller = Controller::new(&options.tool, &options.cell, medium);
+        controller.set_arm(&options.arm, options.tool_mass_kg);
+        controller.set_speed_schedule(options.speed_schedule.clone());
         let shared = Arc::new(Shared {
             core: Mutex::new(Core {
-                controller: Controller::new(&options.tool, &options.cell, medium),
+                controller,
                 inputs: variables::InputBank::default(),
                 input_owners: HashMap::new(),
                 cycles: 0,

@@ -40,6 +40,9 @@ pub struct Weigh {
     pub settle_s: f64,
     /// Readings averaged (500 a second).
     pub window_s: f64,
+    /// The F/T sensor's expected offset drift (N/√s), a random walk: its spread since the bias
+    /// was measured enters the weighing's stated uncertainty.
+    pub drift_n_per_sqrt_s: f64,
 }
 
 impl Default for Weigh {
@@ -47,7 +50,8 @@ impl Default for Weigh {
         Weigh {
             enabled: true,
             settle_s: 0.5,
-            window_s: 1.0,
+            window_s: 2.0,
+            drift_n_per_sqrt_s: 0.02,
         }
     }
 }
@@ -89,7 +93,7 @@ impl Default for WrenchSettings {
         WrenchSettings {
             reported_at: ReportedAt::Flange,
             filter_cutoff_hz: 0.0,
-            bias_samples: 250,
+            bias_samples: 1000,
         }
     }
 }
@@ -352,6 +356,15 @@ impl RobotConfig {
         check("weigh", "settle_s", self.weigh.settle_s, 0.0, 10.0, "s");
         // At least two readings; at most half a minute at rest.
         check("weigh", "window_s", self.weigh.window_s, 0.004, 30.0, "s");
+        // Up to a sensor that wanders by 1 N in a second.
+        check(
+            "weigh",
+            "drift_n_per_sqrt_s",
+            self.weigh.drift_n_per_sqrt_s,
+            0.0,
+            1.0,
+            "N/√s",
+        );
         // Out of the terrain as fast as the cell's own path-speed ceiling allows, and no faster.
         check(
             "approach",

@@ -27,7 +27,7 @@ use crate::robot::config::RobotConfig;
 use crate::robot::motion::MotionError;
 use crate::robot::program::program;
 use crate::robot::retract;
-use crate::robot::weigh::Weighing;
+use crate::robot::weigh::{BiasOrigin, Weighing};
 use crate::robot::wrench::WrenchFilter;
 use crate::routine::Routine;
 use crate::run::realtime::{Granted, make_realtime};
@@ -36,6 +36,7 @@ use nalgebra::Vector6;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 use thiserror::Error;
 
 /// Everything a robot run needs.
@@ -263,14 +264,14 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
 
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
     let mut backend = Ur5eBackend::new(link, &routine.tool, &routine.cell, wrench);
-    let bias = match approach_entry(
+    let (bias, bias_at) = match approach_entry(
         &mut backend,
         &approach,
         config,
         recorder.as_mut(),
         request.interrupt,
     ) {
-        Ok(bias) => bias,
+        Ok(measured) => measured,
         Err((during, error)) => {
             let stopped = backend.stop();
             let latency = backend.link.latency.summary();
@@ -307,7 +308,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
     let latency = backend.link.latency.summary();
     let weighed = match &outcome.ending {
         Ending::Completed | Ending::SettleTimeout if config.weigh.enabled => {
-            weigh(&mut backend, config).transpose()
+            weigh(&mut backend, config, bias_at).transpose()
         }
         _ => None,
     };
@@ -362,12 +363,20 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
 }
 
 /// Rests and reads the held load (`[weigh]`); `None` with fewer than two readings.
-fn weigh(backend: &mut Ur5eBackend, config: &RobotConfig) -> Result<Option<Weighing>, Ur5eError> {
+fn weigh(
+    backend: &mut Ur5eBackend,
+    config: &RobotConfig,
+    bias_at: Instant,
+) -> Result<Option<Weighing>, Ur5eError> {
     let settle = (config.weigh.settle_s / DT).round() as usize;
     let samples = ((config.weigh.window_s / DT).round() as usize).max(2);
     let mut forces = Vec::with_capacity(samples);
     backend.vertical_forces_at_rest(settle, samples, &mut forces)?;
-    Ok(Weighing::of(&forces))
+    let bias = BiasOrigin {
+        samples: config.wrench.bias_samples as usize,
+        drift_n: config.weigh.drift_n_per_sqrt_s * bias_at.elapsed().as_secs_f64().sqrt(),
+    };
+    Ok(Weighing::of(&forces, bias))
 }
 
 /// The weighing in words: the force, the mass, and the volume when the terrain is known.
@@ -382,7 +391,7 @@ fn describe_weighing(w: &Weighing, terrain: Option<(&str, f64)>) -> String {
     };
     format!(
         "weighed at rest: F_z = {:.3} ± {:.3} N over {} readings → {mass:.4} ± {mass_se:.4} kg held{volume}",
-        w.force_z_n, w.force_z_se_n, w.samples
+        w.force_z_n, w.force_z_uncertainty_n, w.samples
     )
 }
 
@@ -435,14 +444,15 @@ fn retract_out(
 }
 
 /// The program's start, the joint move, the hold with the bias, the recorded descent and a
-/// short hold at the entry. Returns the bias.
+/// short hold at the entry. Returns the bias and when it was measured (the weighing's drift
+/// counts from then).
 fn approach_entry(
     backend: &mut Ur5eBackend,
     approach: &approach::Approach,
     config: &RobotConfig,
     mut recorder: Option<&mut Recorder>,
     interrupt: &AtomicBool,
-) -> Result<Vector6<f64>, (&'static str, Ur5eError)> {
+) -> Result<(Vector6<f64>, Instant), (&'static str, Ur5eError)> {
     let settle_ticks = (config.approach.settle_s / DT).round() as usize;
     backend
         .wait_until_ready()
@@ -453,6 +463,7 @@ fn approach_entry(
     let bias = backend
         .hold_and_measure_bias(settle_ticks, config.wrench.bias_samples as usize, interrupt)
         .map_err(|e| ("measuring the force/torque bias at the hover pose", e))?;
+    let bias_at = Instant::now();
     if let Some(r) = recorder.as_mut() {
         r.event(
             0,
@@ -495,7 +506,7 @@ fn approach_entry(
     backend
         .stream(&hold, interrupt, |_, _, _| {})
         .map_err(|e| ("settling at the entry point", e))?;
-    Ok(bias)
+    Ok((bias, bias_at))
 }
 
 /// Uploads the servo program the settings describe to the script port at `script`.

@@ -4,9 +4,11 @@
 
 use super::metrics::TrialMetrics;
 use super::{Outcome, run};
+use crate::backend::realistic::{ArmModel, SensorSettings};
 use crate::backend::sim::SimBackend;
 use crate::control::Control;
 use crate::record::{GridSnapshot, Level, Recorder};
+use crate::robot::config::RobotConfig;
 use crate::robot::preflight::Planned;
 use crate::routine::Routine;
 use crate::terrain::TerrainModel;
@@ -37,23 +39,88 @@ pub struct Trial {
     pub outcome: Outcome,
 }
 
-/// Runs `planned` (compiled from `routine`) once on `terrain` with `seed`.
+/// The simulated arm: ideal, or realistic ([`crate::backend::realistic`]) with the servo and
+/// bias settings a robot run would use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimArm {
+    pub model: ArmModel,
+    /// `[servo] lookahead_time` and `gain`.
+    pub lookahead_time_s: f64,
+    pub gain: f64,
+    /// `[wrench] bias_samples`.
+    pub bias_samples: usize,
+}
+
+impl SimArm {
+    /// The ideal arm (the servo and bias settings are not used).
+    pub fn ideal() -> SimArm {
+        SimArm::of(ArmModel::Ideal, &RobotConfig::default())
+    }
+
+    /// `model` with the servo and bias settings of `config`.
+    pub fn of(model: ArmModel, config: &RobotConfig) -> SimArm {
+        SimArm {
+            model,
+            lookahead_time_s: config.servo.lookahead_time,
+            gain: config.servo.gain,
+            bias_samples: config.wrench.bias_samples as usize,
+        }
+    }
+}
+
+/// Runs `planned` (compiled from `routine`) once on `terrain` with `seed`, on the ideal arm.
 pub fn simulate_trial(
     routine: &Routine,
     planned: &Planned,
     terrain: &Terrain,
     seed: u64,
     pace: Pace,
+    recorder: Option<&mut Recorder>,
+    interrupt: &AtomicBool,
+) -> Result<Trial, SimError> {
+    let setup = TrialSetup {
+        seed,
+        pace,
+        arm: SimArm::ideal(),
+    };
+    simulate_trial_on(routine, planned, terrain, &setup, recorder, interrupt)
+}
+
+/// A trial's seed (terrain, and the realistic sensor's noise), pace and arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialSetup {
+    pub seed: u64,
+    pub pace: Pace,
+    pub arm: SimArm,
+}
+
+/// [`simulate_trial`] on the arm of `setup`.
+pub fn simulate_trial_on(
+    routine: &Routine,
+    planned: &Planned,
+    terrain: &Terrain,
+    setup: &TrialSetup,
     mut recorder: Option<&mut Recorder>,
     interrupt: &AtomicBool,
 ) -> Result<Trial, SimError> {
+    let (seed, pace) = (setup.seed, setup.pace);
     let model = TerrainModel::new(terrain, &routine.cell, &routine.tool, seed).map_err(|source| {
         SimError::Terrain {
             terrain: terrain.name.clone(),
             source,
         }
     })?;
-    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
+    let arm = &setup.arm;
+    let model_here = match arm.model {
+        ArmModel::Realistic(sensor) => ArmModel::Realistic(SensorSettings { seed, ..sensor }),
+        ArmModel::Ideal => ArmModel::Ideal,
+    };
+    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model).with_arm(
+        &model_here,
+        arm.lookahead_time_s,
+        arm.gain,
+        arm.bias_samples,
+    );
     if pace == Pace::Realtime {
         backend = backend.realtime();
     }
