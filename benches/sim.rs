@@ -56,15 +56,26 @@ fn control_tick(bencher: divan::Bencher, routine: &str) {
 
 /// 1,000 consecutive simulated ticks from the middle of the drag: read → control → command (arm
 /// IK + terrain step), closed loop. The routine and terrain are one that runs without a P-stop
-/// (`raic_pds` on pebbles and on gravel, seed 0), so every tick does the full work. Divide the
-/// time by 1,000 for one tick.
-#[divan::bench(args = ["pebbles", "gravel"], sample_count = 50)]
-fn simulated_ticks_1000(bencher: divan::Bencher, terrain_name: &str) {
+/// (`raic_pds` on pebbles and on gravel, seed 0), so every tick does the full work; `-realistic`
+/// runs it on the realistic arm and sensor (`sim --arm realistic`: the servo's delay line, its
+/// forward kinematics and the sensor's twelve normal deviates a tick). Divide the time by 1,000
+/// for one tick.
+#[divan::bench(args = ["pebbles", "gravel", "pebbles-realistic"], sample_count = 50)]
+fn simulated_ticks_1000(bencher: divan::Bencher, case: &str) {
     let (routine, planned) = ablation("raic_pds");
     let trajectory = planned.trajectory();
     let control = Control::new(&routine.controller, &routine.cell);
+    let (terrain_name, realistic) = match case.strip_suffix("-realistic") {
+        Some(name) => (name, true),
+        None => (case, false),
+    };
     let model = TerrainModel::new(&terrain(terrain_name), &routine.cell, &routine.tool, 0).expect("terrain");
-    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model);
+    let arm = if realistic {
+        shovel::backend::realistic::ArmModel::realistic()
+    } else {
+        shovel::backend::realistic::ArmModel::Ideal
+    };
+    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model).with_arm(&arm, 0.1, 300.0, 1000);
     let mut state = State {
         pose: trajectory.samples[0].pose,
         wrench: Vector6::zeros(),

@@ -66,6 +66,32 @@ fn the_whole_simulated_loop_allocates_nothing_once_started() {
     }
 }
 
+/// The same on the realistic arm and sensor (`sim --arm realistic`): the servo's delay line, the
+/// sensor's random numbers and the bias measured at the start allocate nothing either.
+#[test]
+fn the_simulated_loop_on_the_realistic_arm_allocates_nothing_once_started() {
+    use shovel::backend::realistic::ArmModel;
+    let routine = ablation("raic_pds");
+    let planned = shovel::pipeline::compile_and_preflight(&routine, &shovel::robot::preflight::HOME)
+        .expect("preflight passes");
+    let terrain = stdlib_terrain("pebbles");
+    let model = TerrainModel::new(&terrain, &routine.cell, &routine.tool, 7).expect("terrain builds");
+    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model).with_arm(
+        &ArmModel::realistic(),
+        0.03,
+        1200.0,
+        1000,
+    );
+    let control = Control::new(&routine.controller, &routine.cell);
+    let interrupt = AtomicBool::new(false);
+    let mut ticks = 0;
+    let count = allocations_during(|| {
+        ticks = run(&mut backend, &planned, &control, None, &interrupt).ticks;
+    });
+    assert!(ticks > 1000, "the run lasted only {ticks} ticks");
+    assert_eq!(count, 0, "{ticks} ticks allocated {count} times");
+}
+
 /// The robot's tick — read the state package off the RTDE socket, decode it, the scoop pose by
 /// forward kinematics, the wrench pipeline, IK for the command, write the command package —
 /// allocates nothing either, here against the in-process virtual UR5e (whose own threads are
