@@ -3,6 +3,8 @@
 //! same definition also makes the shell completions and the man pages (`shovel completions`,
 //! `shovel man`); the examples are real commands on the repository's own files.
 
+use super::arm_args::speed_change;
+pub use super::arm_args::{ArmArgs, ArmKind};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -150,41 +152,6 @@ pub struct SimArgs {
     pub config: Option<PathBuf>,
 }
 
-/// The virtual arm and sensor, for `sim` and `emulate` alike (docs/realistic.md).
-#[derive(Debug, Clone, clap::Args)]
-pub struct ArmArgs {
-    /// `ideal`: the joints follow every command exactly and the F/T sensor is noise-free (the
-    /// model the library's verdicts were calibrated with); `realistic`: servoj's lag, sensor
-    /// noise, drift, payload error and saturation, each set by the flags below.
-    #[arg(long, value_enum, default_value_t = ArmKind::Ideal)]
-    pub arm: ArmKind,
-    /// Realistic sensor: noise per force axis, one standard deviation per 2 ms reading (N).
-    #[arg(long, value_name = "N", default_value_t = 1.75)]
-    pub ft_noise_n: f64,
-    /// Realistic sensor: noise per torque axis (N·m).
-    #[arg(long, value_name = "NM", default_value_t = 0.1)]
-    pub ft_noise_nm: f64,
-    /// Realistic sensor: random-walk drift of the force offset (N/√s).
-    #[arg(long, value_name = "N_PER_SQRT_S", default_value_t = 0.02)]
-    pub ft_drift_n: f64,
-    /// Realistic sensor: random-walk drift of the torque offset (N·m/√s).
-    #[arg(long, value_name = "NM_PER_SQRT_S", default_value_t = 0.001)]
-    pub ft_drift_nm: f64,
-    /// Realistic sensor: force range per sensor axis (N); readings saturate there.
-    #[arg(long, value_name = "N", default_value_t = 50.0)]
-    pub ft_range_n: f64,
-    /// Realistic sensor: torque range per sensor axis (N·m).
-    #[arg(long, value_name = "NM", default_value_t = 10.0)]
-    pub ft_range_nm: f64,
-}
-
-/// `--arm`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ArmKind {
-    Ideal,
-    Realistic,
-}
-
 /// `shovel run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -240,63 +207,6 @@ pub struct EmulateArgs {
     /// --speed-scaling 30:1`).
     #[arg(long, value_name = "AT_S:FRACTION", value_parser = speed_change)]
     pub speed_scaling: Vec<crate::emulate::controller::SpeedChange>,
-}
-
-/// `AT_S:FRACTION`, a time at or after 0 and a fraction in 0–1.
-fn speed_change(text: &str) -> Result<crate::emulate::controller::SpeedChange, String> {
-    let (at, fraction) = text
-        .split_once(':')
-        .ok_or_else(|| format!("`{text}` is not AT_S:FRACTION (e.g. `20:0.5`)"))?;
-    let number = |what: &str, part: &str| {
-        part.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("`{part}` in `{text}` is not a number ({what})"))
-    };
-    let (at_s, fraction) = (number("the time in s", at)?, number("the fraction", fraction)?);
-    if at_s < 0.0 {
-        return Err(format!("the time in `{text}` is before the emulator started"));
-    }
-    if !(0.0..=1.0).contains(&fraction) {
-        return Err(format!("the fraction in `{text}` is not in 0–1"));
-    }
-    Ok(crate::emulate::controller::SpeedChange { at_s, fraction })
-}
-
-impl ArmArgs {
-    /// The model these flags ask for; a realistic sensor's setting out of range is refused.
-    pub fn model(&self, seed: u64) -> Result<crate::backend::realistic::ArmModel, String> {
-        use crate::backend::realistic::{ArmModel, SensorSettings};
-        if self.arm == ArmKind::Ideal {
-            return Ok(ArmModel::Ideal);
-        }
-        let settings = SensorSettings {
-            noise_force_n: self.ft_noise_n,
-            noise_torque_nm: self.ft_noise_nm,
-            drift_force_n_per_sqrt_s: self.ft_drift_n,
-            drift_torque_nm_per_sqrt_s: self.ft_drift_nm,
-            range_force_n: self.ft_range_n,
-            range_torque_nm: self.ft_range_nm,
-            seed,
-            ..SensorSettings::default()
-        };
-        for (flag, value, positive) in [
-            ("--ft-noise-n", self.ft_noise_n, false),
-            ("--ft-noise-nm", self.ft_noise_nm, false),
-            ("--ft-drift-n", self.ft_drift_n, false),
-            ("--ft-drift-nm", self.ft_drift_nm, false),
-            ("--ft-range-n", self.ft_range_n, true),
-            ("--ft-range-nm", self.ft_range_nm, true),
-        ] {
-            let fine = value.is_finite() && if positive { value > 0.0 } else { value >= 0.0 };
-            if !fine {
-                let wanted = if positive { "above 0" } else { "0 or more" };
-                return Err(format!("`{flag}` is {value}; it must be {wanted}"));
-            }
-        }
-        Ok(ArmModel::Realistic(settings))
-    }
 }
 
 /// An address as written, or the first address a host name resolves to (IPv4 first, as a

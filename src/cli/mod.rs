@@ -2,6 +2,7 @@
 //! [`run`] prints a failure once and maps it to the exit codes of [`failure`].
 
 pub mod args;
+mod arm_args;
 mod calibrate;
 mod check;
 mod completions;
