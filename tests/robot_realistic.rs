@@ -6,18 +6,17 @@
 //! uncertainty of what the emulator holds. Then the speed slider's schedule, from the command
 //! line.
 
-use crate::robot_run::{ABLATION, loopback, metrics, read_back, run_with_config, temp, wait_for};
+use crate::robot_run::{
+    ABLATION, completes_as_simulated, emulate_process, loopback, metrics, read_back, run_with_config,
+    simulated_on, temp,
+};
 use crate::support::{self, text};
 use shovel::backend::realistic::ArmModel;
 use shovel::emulate::{Emulator, EmulatorHandle};
 use shovel::robot::config::RobotConfig;
-use shovel::robot::preflight::HOME;
-use shovel::run::metrics::TrialMetrics;
-use shovel::run::simulate::{Pace, SimArm, TrialSetup, simulate_trial_on};
-use std::net::{IpAddr, TcpStream};
-use std::process::{Command, Stdio};
-use std::sync::atomic::AtomicBool;
-use std::time::Duration;
+use shovel::run::simulate::SimArm;
+use std::net::IpAddr;
+use std::process::Command;
 
 const REALISTIC: &str = "tests/fixtures/robot/realistic.toml";
 
@@ -34,29 +33,6 @@ fn realistic_emulator(ip: IpAddr, seed: u64) -> EmulatorHandle {
         sensor.seed = seed;
     }
     Emulator::start(options).unwrap_or_else(|e| panic!("starting the emulator on {ip}: {e}"))
-}
-
-/// `raic_pds` on pebbles in the simulator on the realistic arm, with the servo and bias settings
-/// of the realistic run, seed `seed` (terrain and sensor).
-fn simulated_realistic(seed: u64) -> TrialMetrics {
-    let routine = support::routine(&support::repo().join(ABLATION), "raic_pds");
-    let planned = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
-    let terrain = shovel::check::terrain::stdlib_terrain("pebbles").expect("pebbles");
-    let setup = TrialSetup {
-        seed,
-        pace: Pace::Fast,
-        arm: SimArm::of(ArmModel::realistic(), &realistic_config()),
-    };
-    simulate_trial_on(
-        &routine,
-        &planned,
-        &terrain,
-        &setup,
-        None,
-        &AtomicBool::new(false),
-    )
-    .expect("simulates")
-    .metrics
 }
 
 /// The weighing's line on stderr: the volume and its stated uncertainty (cm³).
@@ -87,38 +63,23 @@ fn raic_pds_through_the_realistic_emulator_matches_the_realistic_simulator() {
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     let robot = metrics(&out);
-    let sim = simulated_realistic(0);
+    let sim = simulated_on(
+        "raic_pds",
+        "pebbles",
+        SimArm::of(ArmModel::realistic(), &realistic_config()),
+    );
 
     // The sensor's noise (σ 1.75 N a reading) at the experiment's forces stops nothing, through
-    // RTDE as in the simulator: both complete without a P-stop.
-    assert_eq!(robot["pstop"], false, "{robot}");
-    assert_eq!(robot["completion"].as_f64(), Some(100.0), "{robot}");
-    assert!(!sim.pstop && sim.completion == 100.0, "{sim:?}");
-    // Same arm, same sensor, same terrain seed: the peaks (noise included: it is most of the
-    // torque's) agree to 15 %, as the ideal arm's do; the noise streams differ, so no closer.
-    let peak = robot["peak_force_n"].as_f64().expect("peak force");
-    assert!(
-        (peak - sim.peak_force_n).abs() <= 0.15 * sim.peak_force_n,
-        "peak force {peak:.1} N through RTDE vs {:.1} N in the simulator",
-        sim.peak_force_n
-    );
+    // RTDE as in the simulator: both complete without a P-stop, the peak force within 15 % and the
+    // duration within 0.25 s as on the ideal arm. The peak torque too: noise is most of it, and
+    // the noise streams differ (the cycles before the routine depend on socket timing).
+    let held_cm3 = handle.status().held_volume_m3 * 1e6;
+    completes_as_simulated(&robot, &sim, held_cm3);
     let torque = robot["peak_torque_nm"].as_f64().expect("peak torque");
     assert!(
         (torque - sim.peak_torque_nm).abs() <= 0.15 * sim.peak_torque_nm,
         "peak torque {torque:.2} N·m through RTDE vs {:.2} N·m in the simulator",
         sim.peak_torque_nm
-    );
-    let duration = robot["duration_s"].as_f64().expect("duration");
-    assert!(
-        (duration - sim.duration_s).abs() <= 0.25,
-        "{duration} s vs {} s",
-        sim.duration_s
-    );
-    let held_cm3 = handle.status().held_volume_m3 * 1e6;
-    let sim_volume = sim.volume_cm3.expect("the simulator measures volume");
-    assert!(
-        (held_cm3 - sim_volume).abs() <= 0.15 * sim_volume,
-        "{held_cm3:.0} cm³ emulated vs {sim_volume:.0} cm³ simulated"
     );
 
     // Weighed through the noisy, drifting sensor: within three of its stated uncertainties of
@@ -154,19 +115,7 @@ fn a_scheduled_speed_drop_from_the_command_line_ends_the_routine() {
     assert!(text(&refused.stderr).contains("the fraction in `8:1.5` is not in 0–1"));
 
     let ip = loopback(62);
-    let mut emulate = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(["emulate", "--bind", &ip.to_string(), "--arm", "realistic"])
-        .args(["--speed-scaling", "8:0.5"])
-        .current_dir(support::repo())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start shovel emulate");
-    assert!(
-        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999))
-            .is_ok()),
-        "the emulator serves its dashboard"
-    );
+    let mut emulate = emulate_process(ip, &["--arm", "realistic", "--speed-scaling", "8:0.5"]);
     let path = temp("scheduled-speed-drop.mcap");
     let out = run_with_config(
         ip,

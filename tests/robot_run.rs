@@ -13,7 +13,7 @@ use support::text;
 use shovel::emulate::{Emulator, EmulatorHandle, StopReason};
 use shovel::robot::preflight::HOME;
 use shovel::run::metrics::TrialMetrics;
-use shovel::run::simulate::{Pace, simulate_trial};
+use shovel::run::simulate::{Pace, SimArm, TrialSetup, simulate_trial_on};
 use std::collections::BTreeMap;
 use std::net::{IpAddr, Ipv4Addr, TcpStream};
 use std::path::{Path, PathBuf};
@@ -110,20 +110,73 @@ pub(crate) fn metrics(out: &Output) -> serde_json::Value {
 
 /// The same routine in the in-process simulator, from the emulated arm's start joints, seed 0.
 fn simulated(routine: &str, terrain: &str) -> TrialMetrics {
+    simulated_on(routine, terrain, SimArm::ideal())
+}
+
+/// [`simulated`] on the arm `arm` (seed 0: the terrain's, and the realistic sensor's).
+pub(crate) fn simulated_on(routine: &str, terrain: &str, arm: SimArm) -> TrialMetrics {
     let routine = support::routine(&support::repo().join(ABLATION), routine);
     let planned = shovel::pipeline::compile_and_preflight(&routine, &HOME).expect("preflight");
     let terrain = shovel::check::terrain::stdlib_terrain(terrain).expect("a stdlib terrain");
-    simulate_trial(
+    let setup = TrialSetup {
+        seed: 0,
+        pace: Pace::Fast,
+        arm,
+    };
+    simulate_trial_on(
         &routine,
         &planned,
         &terrain,
-        0,
-        Pace::Fast,
+        &setup,
         None,
         &AtomicBool::new(false),
     )
     .expect("simulates")
     .metrics
+}
+
+/// A robot run's metrics line against the simulator's on the same routine and terrain: both
+/// complete without a P-stop; peak force within 15 %, duration within 0.25 s, and the volume the
+/// emulator holds within 15 % of the simulator's.
+pub(crate) fn completes_as_simulated(robot: &serde_json::Value, sim: &TrialMetrics, held_cm3: f64) {
+    assert_eq!(robot["pstop"], false, "{robot}");
+    assert_eq!(robot["completion"].as_f64(), Some(100.0), "{robot}");
+    assert!(!sim.pstop && sim.completion == 100.0, "{sim:?}");
+    let peak = robot["peak_force_n"].as_f64().expect("peak force");
+    assert!(
+        (peak - sim.peak_force_n).abs() <= 0.15 * sim.peak_force_n,
+        "peak force {peak:.1} N through RTDE vs {:.1} N in the simulator",
+        sim.peak_force_n
+    );
+    let duration = robot["duration_s"].as_f64().expect("duration");
+    assert!(
+        (duration - sim.duration_s).abs() <= 0.25,
+        "{duration} s vs {} s",
+        sim.duration_s
+    );
+    let sim_volume = sim.volume_cm3.expect("the simulator measures volume");
+    assert!(
+        (held_cm3 - sim_volume).abs() <= 0.15 * sim_volume,
+        "{held_cm3:.0} cm³ emulated vs {sim_volume:.0} cm³ simulated"
+    );
+}
+
+/// `shovel emulate --bind IP ARGS...` as its own process, once it serves its dashboard.
+pub(crate) fn emulate_process(ip: IpAddr, args: &[&str]) -> Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_shovel"))
+        .args(["emulate", "--bind", &ip.to_string()])
+        .args(args)
+        .current_dir(support::repo())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start shovel emulate");
+    assert!(
+        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999))
+            .is_ok()),
+        "the emulator serves its dashboard"
+    );
+    child
 }
 
 /// Polls `done` every 10 ms until it holds or `limit` passes.
@@ -202,36 +255,17 @@ fn a_routine_through_rtde_gives_the_simulators_metrics_and_a_recording_from_the_
 
     // The same routine on the same terrain: both complete; the emulated arm's servo lag (τ =
     // 0.1 s with velocity feed-forward) and the approach's settling change the cut a little.
-    assert_eq!(robot["pstop"], false, "{robot}");
-    assert_eq!(robot["completion"].as_f64(), Some(100.0), "{robot}");
-    assert!(!sim.pstop && sim.completion == 100.0, "{sim:?}");
-    let peak = robot["peak_force_n"].as_f64().expect("peak force");
-    assert!(
-        (peak - sim.peak_force_n).abs() <= 0.15 * sim.peak_force_n,
-        "peak force {peak:.1} N through RTDE vs {:.1} N in the simulator",
-        sim.peak_force_n
-    );
-    let duration = robot["duration_s"].as_f64().expect("duration");
-    assert!(
-        (duration - sim.duration_s).abs() <= 0.25,
-        "{duration} s vs {} s",
-        sim.duration_s
-    );
+    let held_cm3 = handle.status().held_volume_m3 * 1e6;
+    completes_as_simulated(&robot, &sim, held_cm3);
     // The robot cannot see into the scoop: it weighs the load at rest after the lift, and with
     // the terrain's bulk density that is the volume the emulator knows it holds (its sensor is
-    // noise-free, so within 1 %), about what the simulator holds.
-    let held_cm3 = handle.status().held_volume_m3 * 1e6;
+    // noise-free, so within 1 %).
     let weighed_cm3 = robot["volume_cm3"].as_f64().expect("a weighed volume");
     assert!(
         (weighed_cm3 - held_cm3).abs() <= 0.01 * held_cm3,
         "weighed {weighed_cm3:.1} cm³, the emulator holds {held_cm3:.1} cm³"
     );
     assert!(stderr.contains("weighing: weighed at rest"), "{stderr}");
-    let sim_volume = sim.volume_cm3.expect("the simulator measures volume");
-    assert!(
-        (held_cm3 - sim_volume).abs() <= 0.15 * sim_volume,
-        "{held_cm3:.0} cm³ emulated vs {sim_volume:.0} cm³ simulated"
-    );
 
     let (counts, phases, events) = read_back(&path);
     assert_eq!(phases.first().map(String::as_str), Some("approach"));
@@ -500,18 +534,7 @@ fn a_client_killed_mid_routine_leaves_the_arm_stopped_by_the_watchdog() {
 #[test]
 fn the_emulator_killed_mid_routine_makes_run_exit_3_with_a_complete_recording() {
     let ip = loopback(44);
-    let mut emulate = Command::new(env!("CARGO_BIN_EXE_shovel"))
-        .args(["emulate", "--bind", &ip.to_string(), "--terrain", "pebbles"])
-        .current_dir(support::repo())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start shovel emulate");
-    assert!(
-        wait_for(Duration::from_secs(10), || TcpStream::connect((ip, 29999))
-            .is_ok()),
-        "the emulator serves its dashboard"
-    );
+    let mut emulate = emulate_process(ip, &["--terrain", "pebbles"]);
     let path = temp("lost-link.mcap");
     let run = run_command(ip, ABLATION, "raic_pds", Some(&path))
         .spawn()

@@ -25,16 +25,6 @@ fn started<M: Medium>(medium: M, sensor: SensorSettings) -> (SimBackend<M>, Plan
     (backend, planned)
 }
 
-fn quiet() -> SensorSettings {
-    SensorSettings {
-        noise_force_n: 0.0,
-        noise_torque_nm: 0.0,
-        drift_force_n_per_sqrt_s: 0.0,
-        drift_torque_nm_per_sqrt_s: 0.0,
-        ..SensorSettings::default()
-    }
-}
-
 fn state() -> State {
     State {
         pose: Pose::identity(),
@@ -49,7 +39,7 @@ fn state() -> State {
 /// (the lookahead time) ago than where it is now, and the state reports the servo's joints.
 #[test]
 fn the_tool_follows_the_plan_one_lookahead_time_late() {
-    let (mut backend, planned) = started(Air, quiet());
+    let (mut backend, planned) = started(Air, SensorSettings::noise_free());
     let samples = &planned.trajectory().samples;
     let now = 1500;
     for sample in &samples[1..=now] {
@@ -115,7 +105,7 @@ fn the_protective_stop_acts_on_the_true_wrench_not_the_saturated_reading() {
     }
     let sensor = SensorSettings {
         range_force_n: 30.0,
-        ..quiet()
+        ..SensorSettings::noise_free()
     };
     let (mut backend, planned) = started(Floor, sensor);
     let mut read = state();

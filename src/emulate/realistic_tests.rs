@@ -12,17 +12,6 @@ fn realistic(sensor: SensorSettings, tool_mass_kg: Option<f64>) -> Controller {
     c
 }
 
-/// No noise, no drift: what is left is the offset and any unmodelled weight.
-fn quiet() -> SensorSettings {
-    SensorSettings {
-        noise_force_n: 0.0,
-        noise_torque_nm: 0.0,
-        drift_force_n_per_sqrt_s: 0.0,
-        drift_torque_nm_per_sqrt_s: 0.0,
-        ..SensorSettings::default()
-    }
-}
-
 fn program(lookahead_time_s: f64, gain: f64, payload: Option<PayloadSet>) -> ProgramSettings {
     ProgramSettings {
         watchdog: None,
@@ -59,7 +48,7 @@ fn the_realistic_servo_follows_a_ramp_one_lookahead_time_late() {
     ideal.start_program(program(0.03, 1200.0, None)).expect("starts");
     assert!(ramp_lag(&mut ideal, 500).abs() < 1e-9);
     for (lookahead, gain) in [(0.03, 1200.0), (0.1, 300.0)] {
-        let mut c = realistic(quiet(), None);
+        let mut c = realistic(SensorSettings::noise_free(), None);
         c.start_program(program(lookahead, gain, None)).expect("starts");
         let lag = ramp_lag(&mut c, 500);
         assert!(
@@ -97,7 +86,7 @@ fn the_tool_weight_the_payload_leaves_unmodelled_is_in_the_reading() {
         c.cycle(&bank);
         c.outputs().tcp_force[2] - SENSOR_BIAS[2]
     };
-    let mut c = realistic(quiet(), Some(1.2));
+    let mut c = realistic(SensorSettings::noise_free(), Some(1.2));
     assert!((force_z(&mut c) + 1.2 * GRAVITY).abs() < 1e-9);
     let payload = PayloadSet {
         mass_kg: 1.0,
@@ -107,7 +96,7 @@ fn the_tool_weight_the_payload_leaves_unmodelled_is_in_the_reading() {
     c.start_program(program(0.1, 300.0, Some(payload)))
         .expect("starts");
     assert!((force_z(&mut c) + 0.2 * GRAVITY).abs() < 1e-9);
-    let mut unknown = realistic(quiet(), None);
+    let mut unknown = realistic(SensorSettings::noise_free(), None);
     assert!(force_z(&mut unknown).abs() < 1e-9);
 }
 

@@ -58,6 +58,20 @@ impl Default for SensorSettings {
     }
 }
 
+impl SensorSettings {
+    /// The defaults without noise or drift: the offset, the range and any payload error stay
+    /// (`--ft-noise-n 0 --ft-noise-nm 0 --ft-drift-n 0 --ft-drift-nm 0`).
+    pub fn noise_free() -> SensorSettings {
+        SensorSettings {
+            noise_force_n: 0.0,
+            noise_torque_nm: 0.0,
+            drift_force_n_per_sqrt_s: 0.0,
+            drift_torque_nm_per_sqrt_s: 0.0,
+            ..SensorSettings::default()
+        }
+    }
+}
+
 /// One sensor's state: its random numbers and its drift so far.
 #[derive(Debug, Clone)]
 pub struct FtSensor {
@@ -126,16 +140,6 @@ mod tests {
     use super::*;
 
     const DT: f64 = 0.002;
-
-    fn quiet() -> SensorSettings {
-        SensorSettings {
-            noise_force_n: 0.0,
-            noise_torque_nm: 0.0,
-            drift_force_n_per_sqrt_s: 0.0,
-            drift_torque_nm_per_sqrt_s: 0.0,
-            ..SensorSettings::default()
-        }
-    }
 
     /// Mean and standard deviation of axis `axis` over `n` readings of `wrench`.
     fn scatter(sensor: &mut FtSensor, wrench: &[f64; 6], axis: usize, n: usize) -> (f64, f64) {
@@ -209,7 +213,7 @@ mod tests {
     /// along the sensor's y and is clipped there.
     #[test]
     fn readings_saturate_at_the_range_along_the_sensors_axes() {
-        let mut sensor = FtSensor::new(quiet());
+        let mut sensor = FtSensor::new(SensorSettings::noise_free());
         let reading = sensor.read(
             &[0.0, 0.0, -80.0, 0.0, 0.0, 20.0],
             &UnitQuaternion::identity(),
@@ -230,7 +234,7 @@ mod tests {
     /// flange pointing sideways (z along base x) it makes 0.2 · 9.81 · 0.05 N·m about base y.
     #[test]
     fn an_uncompensated_mass_adds_its_weight_and_its_moment() {
-        let mut sensor = FtSensor::new(quiet());
+        let mut sensor = FtSensor::new(SensorSettings::noise_free());
         sensor.set_unmodelled_mass(0.2, [0.0, 0.0, 0.05]);
         let reading = sensor.read(&[0.0; 6], &UnitQuaternion::identity(), DT);
         assert!((reading[2] - SENSOR_BIAS[2] + 0.2 * GRAVITY).abs() < 1e-12);
