@@ -139,15 +139,29 @@ mod tests {
     #[test]
     fn the_arm_flags_make_the_model_and_refuse_impossible_sensors() {
         assert_eq!(flags(ArmKind::Ideal).model(3), Ok(ArmModel::Ideal));
+        for kind in [ArmKind::Ideal, ArmKind::Realistic] {
+            let spelled = kind.to_possible_value().expect("a value").get_name().to_owned();
+            let model = flags(kind).model(0).expect("a model");
+            assert_eq!(
+                spelled,
+                model.name(),
+                "the banner names the model as `--arm` does"
+            );
+        }
         let wild = ArmArgs {
             ft_noise_n: -1.0,
             ..flags(ArmKind::Ideal)
         };
         assert_eq!(wild.model(3), Ok(ArmModel::Ideal));
+        // Every flag away from its default, so each is seen to arrive.
         let realistic = ArmArgs {
+            arm: ArmKind::Realistic,
             ft_noise_n: 0.0,
+            ft_noise_nm: 0.2,
+            ft_drift_n: 0.05,
+            ft_drift_nm: 0.003,
             ft_range_n: 30.0,
-            ..flags(ArmKind::Realistic)
+            ft_range_nm: 5.0,
         };
         let Ok(ArmModel::Realistic(sensor)) = realistic.model(3) else {
             panic!("a realistic model");
@@ -156,7 +170,11 @@ mod tests {
             sensor,
             SensorSettings {
                 noise_force_n: 0.0,
+                noise_torque_nm: 0.2,
+                drift_force_n_per_sqrt_s: 0.05,
+                drift_torque_nm_per_sqrt_s: 0.003,
                 range_force_n: 30.0,
+                range_torque_nm: 5.0,
                 seed: 3,
                 ..SensorSettings::default()
             }

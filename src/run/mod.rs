@@ -4,6 +4,7 @@
 //! code drives the simulator and the robot. Each tick hands a plain [`TickRecord`] to the
 //! recorder (which serialises it on its own thread) and the loop itself allocates nothing.
 
+pub mod job;
 pub mod metrics;
 pub mod park;
 pub mod progress;

@@ -82,7 +82,7 @@ pub enum TerrainError {
 }
 
 /// Where the volume cut from the bed has gone (m³, in-situ): `removed = held + heaped + falling
-/// + returned + lost` exactly, and the bed's volume has fallen by `removed − returned`.
+/// + returned + lost + dumped` exactly, and the bed's volume has fallen by `removed − returned`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct VolumeBalance {
     /// Cut from the bed by the edge so far (gross).
@@ -91,6 +91,8 @@ pub struct VolumeBalance {
     pub returned: f64,
     /// Fell outside the box.
     pub lost: f64,
+    /// Emptied out of the scoop into a bin outside the box ([`TerrainModel::dump`]).
+    pub dumped: f64,
     /// In the scoop now.
     pub held: f64,
     /// Heaped ahead of the edge now.
@@ -261,6 +263,7 @@ pub struct TerrainModel {
     removed: f64,
     returned: f64,
     lost: f64,
+    dumped: f64,
     falling: Falling,
     /// Heap overflow not yet landed beside the cut (m³).
     windrow: f64,
@@ -386,6 +389,7 @@ impl TerrainModel {
             removed: 0.0,
             returned: 0.0,
             lost: 0.0,
+            dumped: 0.0,
             falling: Falling::default(),
             windrow: 0.0,
             rng,
@@ -937,6 +941,16 @@ impl TerrainModel {
         self.contents.held
     }
 
+    /// Empties the scoop into a bin outside the box, between the scoops of a job: what it held
+    /// leaves the terrain (counted as `dumped`), and the bed stays as the scoops left it. Returns
+    /// the bank volume dumped (m³).
+    pub fn dump(&mut self) -> f64 {
+        let held = self.contents.held;
+        self.contents.held = 0.0;
+        self.dumped += held;
+        held
+    }
+
     /// Read-only view of the height map (f64 heights, row-major, rows along y).
     pub fn heightmap(&self) -> HeightMapView<'_> {
         self.map.view()
@@ -990,6 +1004,7 @@ impl TerrainModel {
             removed: self.removed,
             returned: self.returned,
             lost: self.lost,
+            dumped: self.dumped,
             held: self.contents.held,
             heaped: self.contents.heap,
             falling: self.falling.pending + self.windrow,

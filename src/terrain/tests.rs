@@ -48,7 +48,7 @@ fn held_capacity(material: &Material) -> f64 {
 }
 
 fn assert_balanced(b: &VolumeBalance) {
-    let accounted = b.held + b.heaped + b.falling + b.returned + b.lost;
+    let accounted = b.held + b.heaped + b.falling + b.returned + b.lost + b.dumped;
     assert!((b.removed - accounted).abs() < 1e-12, "{b:?}");
     assert!((b.bed_loss - (b.removed - b.returned)).abs() < 1e-9, "{b:?}");
 }
@@ -73,6 +73,15 @@ fn drag_fills_the_scoop_and_conserves_volume() {
     assert_balanced(&b);
     assert!(b.held > 0.8 * capacity && b.held < capacity, "{b:?}");
     assert!(b.removed > 1.0e-3, "the kerf is about 7 × 7 × 25 cm: {b:?}");
+    // Dumped, the load leaves the terrain; the bed stays cut, and the books still balance.
+    let bed_before = m.heightmap().heights.iter().sum::<f64>();
+    assert_eq!(m.dump(), b.held);
+    assert_eq!(m.held_volume(), 0.0);
+    let after = m.volume_balance();
+    assert_balanced(&after);
+    assert_eq!((after.dumped, after.bed_loss), (b.held, b.bed_loss));
+    assert_eq!(m.heightmap().heights.iter().sum::<f64>(), bed_before);
+    assert_eq!(m.dump(), 0.0, "an empty scoop dumps nothing");
 }
 
 /// Above the surface nothing touches the scoop: zero wrench.

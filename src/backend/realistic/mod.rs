@@ -49,3 +49,17 @@ impl ArmModel {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names are the command line's spellings, and only the realistic model has a sensor.
+    #[test]
+    fn each_model_is_named_as_the_command_line_spells_it() {
+        assert_eq!(ArmModel::Ideal.name(), "ideal");
+        assert_eq!(ArmModel::realistic().name(), "realistic");
+        assert_eq!(ArmModel::Ideal.sensor(), None);
+        assert_eq!(ArmModel::realistic().sensor(), Some(&SensorSettings::default()));
+    }
+}
