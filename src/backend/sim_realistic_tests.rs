@@ -123,3 +123,28 @@ fn the_protective_stop_acts_on_the_true_wrench_not_the_saturated_reading() {
     assert!(cause.force > 60.0, "{cause:?}");
     assert!(largest < 60.0, "the sensor saturated: {largest} N");
 }
+
+/// The reading reaches the loop as the robot backend delivers it: the sensor's torques about
+/// the flange shifted back to the TCP and the bias off. Held still under a constant push at the
+/// TCP, the noise-free sensor gives back exactly that push, with no torque.
+#[test]
+fn a_push_at_the_tcp_reads_as_that_push_once_shifted_back_and_biased() {
+    struct Push;
+    impl Medium for Push {
+        fn step(&mut self, _: &Pose, _: &Pose, _: f64) -> Vector6<f64> {
+            Vector6::new(12.0, -5.0, 20.0, 0.0, 0.0, 0.0)
+        }
+        fn held_volume(&self) -> f64 {
+            0.0
+        }
+    }
+    let (mut backend, planned) = started(Push, SensorSettings::noise_free());
+    let start = planned.trajectory().samples[0].pose;
+    let mut read = state();
+    for _ in 0..10 {
+        backend.command(&start).expect("holds");
+    }
+    backend.read(&mut read).expect("read");
+    let expected = Vector6::new(12.0, -5.0, 20.0, 0.0, 0.0, 0.0);
+    assert!((read.wrench - expected).norm() < 1e-9, "{:?}", read.wrench);
+}
