@@ -90,10 +90,6 @@ impl FtSensor {
         }
     }
 
-    pub fn settings(&self) -> &SensorSettings {
-        &self.settings
-    }
-
     /// Sets the mass the controller does not compensate (a new payload was set).
     pub fn set_unmodelled_mass(&mut self, mass_kg: f64, cog_m: [f64; 3]) {
         self.settings.unmodelled_mass_kg = mass_kg;
@@ -167,8 +163,13 @@ mod tests {
             (mean - (-5.0 + SENSOR_BIAS[2])).abs() < 4.0 * 1.75 / 20_000_f64.sqrt(),
             "{mean}"
         );
-        let (_, sigma_torque) = scatter(&mut FtSensor::new(settings), &wrench, 4, 20_000);
-        assert!((sigma_torque - 0.1).abs() < 0.003, "σ = {sigma_torque}");
+        for axis in 3..6 {
+            let (_, sigma_torque) = scatter(&mut FtSensor::new(settings), &wrench, axis, 20_000);
+            assert!(
+                (sigma_torque - 0.1).abs() < 0.003,
+                "axis {axis}: σ = {sigma_torque}"
+            );
+        }
         let read = |seed| {
             let mut sensor = FtSensor::new(SensorSettings { seed, ..settings });
             sensor.read(&wrench, &UnitQuaternion::identity(), DT)
@@ -206,6 +207,28 @@ mod tests {
                 "{seconds} s: {measured} vs {expected}"
             );
         }
+    }
+
+    /// Without noise a reading is the wrench, the offset and the drift so far, exactly.
+    #[test]
+    fn without_noise_a_reading_is_wrench_offset_and_drift() {
+        let settings = SensorSettings {
+            noise_force_n: 0.0,
+            noise_torque_nm: 0.0,
+            drift_force_n_per_sqrt_s: 0.5,
+            drift_torque_nm_per_sqrt_s: 0.05,
+            ..SensorSettings::default()
+        };
+        let mut sensor = FtSensor::new(settings);
+        let wrench = [3.0, -4.0, 5.0, 0.1, 0.2, -0.3];
+        for _ in 0..1000 {
+            let reading = sensor.read(&wrench, &UnitQuaternion::identity(), DT);
+            let drift = sensor.drift();
+            for i in 0..6 {
+                assert!((reading[i] - (wrench[i] + SENSOR_BIAS[i] + drift[i])).abs() < 1e-12);
+            }
+        }
+        assert!(sensor.drift().iter().all(|d| *d != 0.0), "it drifted");
     }
 
     /// Readings saturate at the range in the sensor's frame: 80 N down reads −50 N (plus nothing:
