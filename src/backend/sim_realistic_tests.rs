@@ -7,9 +7,19 @@ use crate::compile::test_routines::stdlib_paper_routine as paper_routine;
 use crate::robot::preflight::{HOME, Planned};
 
 /// The stdlib routine, planned, on the realistic arm with `sensor`, UR's default servo (0.1 s,
-/// gain 300) and a 1000-reading bias; started at the plan's first sample.
+/// gain 300) and a 1000-reading bias; started at the plan's first sample. The scoop's mount is
+/// shifted off its axis: the stdlib's is its own inverse, which would hide a mount applied the
+/// wrong way round.
 fn started<M: Medium>(medium: M, sensor: SensorSettings) -> (SimBackend<M>, Planned) {
-    let routine = paper_routine();
+    let mut routine = paper_routine();
+    routine.tool.flange = nalgebra::Translation3::new(0.0, 0.02, 0.01) * routine.tool.flange;
+    assert!(
+        (routine.tool.flange * routine.tool.flange)
+            .translation
+            .vector
+            .norm()
+            > 1e-3
+    );
     let trajectory = compile(&routine).expect("compiles");
     let samples = trajectory.samples.clone();
     let planned = Planned::prove(trajectory, &samples, &routine.cell, &HOME).expect("preflight");
