@@ -150,6 +150,43 @@ fn scoop(bencher: divan::Bencher, terrain_name: &str) {
     });
 }
 
+/// A 20-scoop job on pebbles (`run::job`, one core): ten entry points 8 cm apart across the box,
+/// each dug twice (the second pass re-cuts the first's trenches), every scoop preflighted first
+/// and the load dumped after each. Goal (issue 15): under 1 s.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn job_20_scoops(bencher: divan::Bencher) {
+    use shovel::run::job::{AfterStop, Job, plan_job, simulate_job};
+    use shovel::run::simulate::{SimArm, TrialSetup};
+    let (routine, _) = ablation("raic_pds");
+    let entries = (0..20)
+        .map(|k| {
+            let mut start = routine.start;
+            start.entry.y = -0.36 + 0.08 * (k % 10) as f64;
+            start
+        })
+        .collect();
+    let job = Job {
+        name: "bench".into(),
+        routines: vec![routine],
+        entries,
+        after_stop: AfterStop::Skip,
+        target_volume_cm3: None,
+    };
+    let terrain = terrain("pebbles");
+    let setup = TrialSetup {
+        seed: 0,
+        pace: Pace::Fast,
+        arm: SimArm::ideal(),
+    };
+    let interrupt = AtomicBool::new(false);
+    bencher.bench_local(|| {
+        let scoops = plan_job(&job).unwrap_or_else(|e| panic!("{e}"));
+        let trial = simulate_job(&job, &scoops, &terrain, &setup, &interrupt).expect("job");
+        assert_eq!(trial.scoops.len(), 20);
+        trial
+    });
+}
+
 /// The recorder end to end: 10,000 ticks (20 s of a run) written, serialised and finished to an
 /// MCAP file. It bounds how fast a recorded trial can run (the loop waits for the writer).
 #[divan::bench(sample_count = 5, sample_size = 1)]
