@@ -99,6 +99,9 @@ struct RealisticArm {
     sensor: FtSensor,
     joints: Joints,
     joint_velocity: Joints,
+    /// The flange where `joints` put it: one forward kinematics a tick serves the tool pose and
+    /// the sensor.
+    flange: Pose,
     bias: Vector6<f64>,
 }
 
@@ -106,7 +109,7 @@ impl RealisticArm {
     /// What the sensor reports (shifted to the TCP, bias off) for the true `wrench` at the TCP
     /// (world axes) with the servo's joints where they are.
     fn report(&mut self, wrench: &Vector6<f64>, tool: &crate::routine::Tool) -> Vector6<f64> {
-        let flange = ur5e::forward(&self.joints);
+        let flange = self.flange;
         let lever = lever_arm(&flange, &(flange * tool.flange.inverse()));
         // About the flange, as the controller reports: τ_flange = τ_tcp + r × F.
         let about_flange = shift_to_tcp(wrench, &-lever);
@@ -151,6 +154,7 @@ impl<M: Medium> SimBackend<M> {
             sensor: FtSensor::new(*settings),
             joints: [0.0; 6],
             joint_velocity: [0.0; 6],
+            flange: Pose::identity(),
             bias: Vector6::zeros(),
         });
         self
@@ -200,7 +204,8 @@ impl<M: Medium> SimBackend<M> {
         for (q, v) in real.joints.iter_mut().zip(real.joint_velocity) {
             *q += v * DT;
         }
-        ur5e::forward(&real.joints) * self.arm.tool.flange.inverse()
+        real.flange = ur5e::forward(&real.joints);
+        real.flange * self.arm.tool.flange.inverse()
     }
 }
 
@@ -221,6 +226,7 @@ impl<M: Medium> Backend for SimBackend<M> {
             real.servo = ServoLag::new(real.lookahead_time_s, real.gain, DT, joints);
             real.joints = *joints;
             real.joint_velocity = [0.0; 6];
+            real.flange = ur5e::forward(joints);
             real.bias = Vector6::zeros();
             let mut sum = Vector6::zeros();
             for _ in 0..real.bias_samples {

@@ -12,14 +12,7 @@ use crate::robot::preflight::{HOME, Planned};
 /// wrong way round.
 fn started<M: Medium>(medium: M, sensor: SensorSettings) -> (SimBackend<M>, Planned) {
     let mut routine = paper_routine();
-    routine.tool.flange = nalgebra::Translation3::new(0.0, 0.02, 0.01) * routine.tool.flange;
-    assert!(
-        (routine.tool.flange * routine.tool.flange)
-            .translation
-            .vector
-            .norm()
-            > 1e-3
-    );
+    crate::compile::test_routines::offset_mount(&mut routine.tool);
     let trajectory = compile(&routine).expect("compiles");
     let samples = trajectory.samples.clone();
     let planned = Planned::prove(trajectory, &samples, &routine.cell, &HOME).expect("preflight");

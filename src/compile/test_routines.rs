@@ -123,3 +123,10 @@ pub(crate) fn stdlib_paper_routine() -> Routine {
         ..paper_routine()
     }
 }
+
+/// `tool` with its mount shifted 2 cm across and 1 cm along the flange: the stdlib scoop's mount
+/// is its own inverse, which hides a mount applied the wrong way round; this one is not.
+pub(crate) fn offset_mount(tool: &mut crate::routine::Tool) {
+    tool.flange = nalgebra::Translation3::new(0.0, 0.02, 0.01) * tool.flange;
+    assert!((tool.flange * tool.flange).translation.vector.norm() > 1e-3);
+}

@@ -144,14 +144,7 @@ mod tests {
     #[test]
     fn the_rise_starts_from_the_scoop_frame_of_a_mount_that_is_not_its_own_inverse() {
         let (mut routine, _) = buried(0.07);
-        routine.tool.flange = Translation3::new(0.0, 0.02, 0.01) * routine.tool.flange;
-        assert!(
-            (routine.tool.flange * routine.tool.flange)
-                .translation
-                .vector
-                .norm()
-                > 1e-3
-        );
+        crate::compile::test_routines::offset_mount(&mut routine.tool);
         let trajectory = crate::compile::compile(&routine).expect("compiles");
         let below = Translation3::from(Vector3::new(0.0, 0.0, -0.07)) * trajectory.samples[0].pose;
         let q = ur5e::nearest(&routine.tool.flange_pose(&below), &routine.cell.home).expect("reachable");
