@@ -151,27 +151,17 @@ fn scoop(bencher: divan::Bencher, terrain_name: &str) {
 }
 
 /// A 20-scoop job on pebbles (`run::job`, one core): ten entry points 8 cm apart across the box,
-/// each dug twice (the second pass re-cuts the first's trenches), every scoop preflighted first
-/// and the load dumped after each. Goal (issue 15): under 1 s.
+/// each dug twice (the second pass re-cuts the first's trenches), a touch before every scoop,
+/// the whole job planned first (every scoop at three surface heights, the approaches and dumps)
+/// and the load dumped after each (tests/fixtures/jobs/twenty_scoops.dig). Goal (issue 15):
+/// under 1 s.
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn job_20_scoops(bencher: divan::Bencher) {
-    use shovel::run::job::{AfterStop, Job, plan_job, simulate_job};
+    use shovel::run::job::{plan_job, simulate_job};
     use shovel::run::simulate::{SimArm, TrialSetup};
-    let (routine, _) = ablation("raic_pds");
-    let entries = (0..20)
-        .map(|k| {
-            let mut start = routine.start;
-            start.entry.y = -0.36 + 0.08 * (k % 10) as f64;
-            start
-        })
-        .collect();
-    let job = Job {
-        name: "bench".into(),
-        routines: vec![routine],
-        entries,
-        after_stop: AfterStop::Skip,
-        target_volume_cm3: None,
-    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/jobs/twenty_scoops.dig");
+    let job = shovel::load_job(&path, Some("twenty")).unwrap_or_else(|e| panic!("{e}"));
+    let settings = shovel::robot::config::RobotConfig::default().approach.settings();
     let terrain = terrain("pebbles");
     let setup = TrialSetup {
         seed: 0,
@@ -180,8 +170,8 @@ fn job_20_scoops(bencher: divan::Bencher) {
     };
     let interrupt = AtomicBool::new(false);
     bencher.bench_local(|| {
-        let scoops = plan_job(&job).unwrap_or_else(|e| panic!("{e}"));
-        let trial = simulate_job(&job, &scoops, &terrain, &setup, &interrupt).expect("job");
+        let plan = plan_job(&job, &job.routines[0].cell.home, &settings).unwrap_or_else(|e| panic!("{e}"));
+        let trial = simulate_job(&job, &plan, &terrain, &setup, None, &interrupt).expect("job");
         assert_eq!(trial.scoops.len(), 20);
         trial
     });

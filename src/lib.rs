@@ -53,6 +53,7 @@ pub mod control;
 pub mod diag;
 pub mod emulate;
 pub mod geometry;
+pub mod job;
 pub mod output;
 pub mod parse;
 pub mod pipeline;
@@ -70,7 +71,7 @@ pub mod terrain;
 pub mod trajectory;
 pub mod units;
 
-pub use pipeline::{LoadError, check_file, compile_and_preflight, load_routine};
+pub use pipeline::{LoadError, check_file, compile_and_preflight, load_job, load_routine};
 pub use robot::preflight::Planned;
 pub use routine::Routine;
 pub use trajectory::Trajectory;

@@ -23,6 +23,8 @@ pub struct CheckedFile {
     pub routines: Vec<Routine>,
     /// Its `test` items that checked cleanly.
     pub tests: Vec<TestSpec>,
+    /// Its `job` items that checked cleanly.
+    pub jobs: Vec<crate::job::Job>,
 }
 
 /// Every `.dig` file under `paths` (directories recursively, sorted, so output is stable).
@@ -91,12 +93,13 @@ fn collect_dir(dir: &Path, extensions: &[&str], out: &mut Vec<PathBuf>) -> std::
 /// Loads and checks one file; its diagnostics are added to `ws.diagnostics`.
 pub fn check_file(ws: &mut Workspace, path: &Path) -> std::io::Result<CheckedFile> {
     let module = ws.load_path(path)?;
-    let (routines, tests) = check::check_module_items(ws, module);
+    let items = check::check_module_items(ws, module);
     Ok(CheckedFile {
         path: path.to_path_buf(),
         module,
-        routines,
-        tests,
+        routines: items.routines,
+        tests: items.tests,
+        jobs: items.jobs,
     })
 }
 
@@ -181,6 +184,7 @@ pub enum LoadError {
     /// message` line per error ([`Diagnostic::one_line`]).
     #[error("{0}")]
     Refused(String),
+    /// The file has no routine (or job) of that name, or several and none was named.
     #[error("{0}")]
     NoRoutine(String),
 }
@@ -190,39 +194,61 @@ pub enum LoadError {
 /// preflight it from [`preflight::HOME`]. Returns the checked routine and its [`Planned`]
 /// trajectory, which the simulator ([`crate::run::simulate::simulate_trial`]) and the robot take.
 pub fn load_routine(path: &Path, routine: Option<&str>) -> Result<(Routine, Planned), LoadError> {
+    let (ws, checked) = load_checked(path)?;
+    let names: Vec<&str> = checked.routines.iter().map(|r| r.name.as_str()).collect();
+    let chosen = pick(&checked.routines, |r| &r.name, routine)
+        .ok_or_else(|| LoadError::NoRoutine(missing(path, "routine", routine, &names)))?
+        .clone();
+    let planned = compile_and_preflight(&chosen, &preflight::HOME).map_err(|diag| refused(&ws, &[diag]))?;
+    Ok((chosen, planned))
+}
+
+/// The same for a `job` item: read and check `path` and pick `job` (or the file's only one).
+/// The job is planned by [`crate::run::job::plan_job`], from the joints the arm starts at.
+pub fn load_job(path: &Path, job: Option<&str>) -> Result<crate::job::Job, LoadError> {
+    let (_, checked) = load_checked(path)?;
+    let names: Vec<&str> = checked.jobs.iter().map(|j| j.name.as_str()).collect();
+    pick(&checked.jobs, |j| &j.name, job)
+        .cloned()
+        .ok_or_else(|| LoadError::NoRoutine(missing(path, "job", job, &names)))
+}
+
+fn load_checked(path: &Path) -> Result<(Workspace, CheckedFile), LoadError> {
     let mut ws = Workspace::new();
     let checked = check_file(&mut ws, path).map_err(|source| LoadError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    // One line per error: this is for code, not for a terminal.
-    let refused = |ws: &Workspace, diagnostics: &[Diagnostic]| {
-        let lines: Vec<String> = diagnostics
-            .iter()
-            .filter(|d| d.is_error())
-            .map(|d| d.one_line(&ws.sources))
-            .collect();
-        LoadError::Refused(lines.join("\n"))
-    };
     if crate::diag::has_errors(&ws.diagnostics) {
         return Err(refused(&ws, &ws.diagnostics));
     }
-    let names: Vec<&str> = checked.routines.iter().map(|r| r.name.as_str()).collect();
-    let chosen = match (routine, checked.routines.as_slice()) {
-        (Some(name), routines) => routines.iter().find(|r| r.name == name),
+    Ok((ws, checked))
+}
+
+/// One line per error: this is for code, not for a terminal.
+fn refused(ws: &Workspace, diagnostics: &[Diagnostic]) -> LoadError {
+    let lines: Vec<String> = diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.one_line(&ws.sources))
+        .collect();
+    LoadError::Refused(lines.join("\n"))
+}
+
+fn pick<'a, T>(items: &'a [T], name_of: impl Fn(&T) -> &String, wanted: Option<&str>) -> Option<&'a T> {
+    match (wanted, items) {
+        (Some(name), items) => items.iter().find(|i| name_of(i) == name),
         (None, [only]) => Some(only),
         (None, _) => None,
     }
-    .ok_or_else(|| {
-        LoadError::NoRoutine(format!(
-            "`{}` has no routine {} (it has {names:?})",
-            path.display(),
-            routine.map_or("to pick without a name".to_owned(), |n| format!("`{n}`"))
-        ))
-    })?
-    .clone();
-    let planned = compile_and_preflight(&chosen, &preflight::HOME).map_err(|diag| refused(&ws, &[diag]))?;
-    Ok((chosen, planned))
+}
+
+fn missing(path: &Path, kind: &str, wanted: Option<&str>, names: &[&str]) -> String {
+    format!(
+        "`{}` has no {kind} {} (it has {names:?})",
+        path.display(),
+        wanted.map_or("to pick without a name".to_owned(), |n| format!("`{n}`"))
+    )
 }
 
 #[cfg(test)]

@@ -4,7 +4,8 @@
 //! on a fresh bed; every dumped cm³ left the bed.
 
 use crate::support;
-use shovel::run::job::{AfterStop, Job, plan_job, simulate_job};
+use shovel::job::{AfterStop, Dump, Job, JobEnd, Surface};
+use shovel::run::job::{JobTrial, plan_job, simulate_job};
 use shovel::run::simulate::{Pace, SimArm, TrialSetup, simulate_trial};
 use std::sync::atomic::AtomicBool;
 
@@ -38,28 +39,45 @@ fn job(routine: &str, offsets: &[(f64, f64)], after_stop: AfterStop) -> Job {
             start
         })
         .collect();
+    let scoops = offsets.len();
     Job {
         name: "test".into(),
+        span: routine.span,
         routines: vec![routine],
         entries,
+        scoops,
+        surface: Surface::Assume,
+        dump: Dump {
+            at: nalgebra::Vector3::new(0.30, -0.55, 0.0),
+            tilt_rad: 120f64.to_radians(),
+            hold_s: 1.0,
+            shake: None,
+        },
+        end: JobEnd::Home,
         after_stop,
         target_volume_cm3: None,
+        time_budget_s: None,
     }
 }
 
-fn run_job(job: &Job, terrain_name: &str, seed: u64) -> shovel::run::job::JobTrial {
-    let scoops = plan_job(job).unwrap_or_else(|e| panic!("{e}"));
+fn settings() -> shovel::robot::approach::ApproachSettings {
+    shovel::robot::config::RobotConfig::default().approach.settings()
+}
+
+fn run_job(job: &Job, terrain_name: &str, seed: u64) -> JobTrial {
+    let plan = plan_job(job, &job.routines[0].cell.home, &settings()).unwrap_or_else(|e| panic!("{e}"));
     simulate_job(
         job,
-        &scoops,
+        &plan,
         &terrain(terrain_name),
         &setup(seed),
+        None,
         &AtomicBool::new(false),
     )
     .expect("simulates")
 }
 
-fn volumes(trial: &shovel::run::job::JobTrial) -> Vec<f64> {
+fn volumes(trial: &JobTrial) -> Vec<f64> {
     trial
         .scoops
         .iter()
@@ -128,16 +146,41 @@ fn scoops_on_untouched_ground_each_fill_as_on_a_fresh_bed() {
     }
 }
 
-/// Preflight covers the whole job: with its 7th entry beyond the arm's reach the job is refused
-/// before the first scoop, naming scoop 7 and where it is.
+/// Preflight covers the whole job: with its 7th entry (inside the box, in its far corner) beyond
+/// the arm's reach the job is refused before the first scoop, naming scoop 7 and where it is.
 #[test]
 fn a_job_whose_seventh_scoop_is_out_of_reach_is_refused_naming_it() {
-    let mut offsets = vec![(0.0, 0.0); 6];
-    offsets.push((0.6, 0.0));
-    let refused = plan_job(&job("raic_pds", &offsets, AfterStop::Stop)).expect_err("refused");
-    assert_eq!((refused.scoop, refused.retry), (7, false), "{refused}");
+    let path = support::repo().join("tests/fixtures/jobs/seventh_unreachable.dig");
+    let job = shovel::load_job(&path, Some("seven")).expect("checks");
+    let Err(refused) = plan_job(&job, &job.routines[0].cell.home, &settings()) else {
+        panic!("the job was planned, but its seventh entry is out of reach");
+    };
+    assert_eq!(
+        (refused.scoop, refused.part.as_str()),
+        (7, "the scoop"),
+        "{refused}"
+    );
     let said = refused.to_string();
-    assert!(said.starts_with("scoop 7 at (1.220, 0.000, -0.100) m"), "{said}");
+    assert!(
+        said.starts_with("scoop 7 at (0.750, 0.450, -0.100) m, heading 180.0°: the scoop: "),
+        "{said}"
+    );
+    assert!(said.contains("a UR5e reaches about 0.85 m"), "{said}");
+    // The same from the command line: nothing runs, the job's line is named.
+    let out = support::shovel(&[
+        "sim",
+        "tests/fixtures/jobs/seventh_unreachable.dig",
+        "--job",
+        "seven",
+    ]);
+    let stderr = support::text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("preflight refuses job `seven`: scoop 7 at (0.750, 0.450, -0.100) m"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("seventh_unreachable.dig:5:5"), "{stderr}");
+    assert!(out.stdout.is_empty(), "nothing ran");
 }
 
 /// The policies after a protective stop, on gravel where plain RAIC + PDS stops in most trials:

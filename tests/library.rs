@@ -127,7 +127,13 @@ fn every_library_routine_has_a_test() {
             defined.push((routine.span.file, routine.name.clone()));
         }
         for test in &checked.tests {
-            tested.insert((test.routine.span.file, test.routine.name.clone()));
+            let routines: Vec<&shovel::routine::Routine> = match &test.subject {
+                shovel::check::test_spec::Subject::Routine(routine) => vec![routine],
+                shovel::check::test_spec::Subject::Job(job) => job.routines.iter().collect(),
+            };
+            for routine in routines {
+                tested.insert((routine.span.file, routine.name.clone()));
+            }
         }
     }
     assert!(

@@ -14,6 +14,7 @@ mod check_fixtures;
 mod cli;
 mod emulator;
 mod emulator_peer;
+mod job_library;
 mod job_sim;
 mod library;
 mod no_panic;

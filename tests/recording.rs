@@ -107,14 +107,35 @@ fn grid(bump: f32) -> GridSnapshot {
     }
 }
 
-/// 1000 ticks, an event and a grid at the start and at the end.
+/// A job's scoop as `/scoop` carries it.
+fn scoop(number: u32) -> shovel::record::ScoopRecord {
+    shovel::record::ScoopRecord {
+        scoop: number,
+        retry: false,
+        routine: "raic_pds".into(),
+        entry: [0.62, 0.0, -0.1],
+        touch_depth_m: Some(0.004),
+        volume_cm3: Some(120.0),
+        pstop: false,
+        completion: 100.0,
+        ending: "completed".into(),
+        job_time_s: 1.0,
+        refused: None,
+    }
+}
+
+/// 1000 ticks, an event and a grid at the start and at the end, and two scoops of a job.
 fn write_run(path: &Path) -> RecordingSummary {
     let mut recorder = Recorder::create(path, &info()).unwrap_or_else(|e| panic!("{e}"));
     recorder.terrain(0, grid(0.0));
     recorder.event(0, Level::Info, "run started".into());
     for k in 0..TICKS {
         recorder.tick(&tick(k));
+        if k == TICKS / 2 {
+            recorder.scoop(k, scoop(1));
+        }
     }
+    recorder.scoop(TICKS - 1, scoop(2));
     recorder.event(
         TICKS - 1,
         Level::Warning,
@@ -218,7 +239,8 @@ fn a_run_reads_back_with_counts_times_schemas_and_indexes() {
         .unwrap_or_else(|e| panic!("{e}"))
         .expect("a summary section");
     let stats = summary.stats.as_ref().expect("statistics");
-    assert_eq!(stats.message_count, Channel::PER_TICK.len() as u64 * TICKS + 4);
+    // Two terrains, two events, two scoops.
+    assert_eq!(stats.message_count, Channel::PER_TICK.len() as u64 * TICKS + 6);
     assert_eq!(
         (stats.message_start_time, stats.message_end_time),
         (0, (TICKS - 1) * 2_000_000)

@@ -177,6 +177,35 @@ impl<'a> Fields<'a> {
         check_bounds(q, node.span, key, bounds, diags)
     }
 
+    /// An optional quantity of dimension `dim` within `bounds`, `default` when left out.
+    pub fn quantity_or(
+        &mut self,
+        key: &'a str,
+        dim: Dim,
+        bounds: &[Bound],
+        default: f64,
+        diags: &mut Vec<Diagnostic>,
+    ) -> Option<f64> {
+        self.note(
+            key,
+            || {
+                format!(
+                    "{} (default {})",
+                    bounds_text(dim, bounds),
+                    Quantity::new(default, dim)
+                )
+            },
+            true,
+        );
+        if self.map.get(key).is_none() {
+            self.used.push(key);
+            return Some(default);
+        }
+        let node = self.node(key)?;
+        let q = expect_quantity(node, key, &[dim], diags)?;
+        check_bounds(q, node.span, key, bounds, diags)
+    }
+
     /// A share, written in `%` or as a plain ratio (`25 %` = `0.25`), within `bounds` (ratios).
     /// Messages and the reference show it in %, as people write it.
     pub fn share(&mut self, key: &'a str, bounds: &[Bound], diags: &mut Vec<Diagnostic>) -> Option<f64> {
@@ -254,6 +283,12 @@ impl<'a> Fields<'a> {
     /// A point `(x, z)` in a vertical plane, of dimension `dim`.
     pub fn point_xz(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector2<f64>> {
         let values = self.tuple(key, dim, (2, "(x, z)", "(0.55 m, -0.18 m)"), diags)?;
+        Some(Vector2::new(values[0], values[1]))
+    }
+
+    /// A point `(x, y)` in the horizontal plane, of dimension `dim`.
+    pub fn point_xy(&mut self, key: &'a str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<Vector2<f64>> {
+        let values = self.tuple(key, dim, (2, "(x, y)", "(0.55 m, -0.10 m)"), diags)?;
         Some(Vector2::new(values[0], values[1]))
     }
 

@@ -10,6 +10,7 @@ pub mod equipment;
 pub mod eval;
 pub mod fields;
 pub mod flags;
+pub mod job_item;
 pub mod memo;
 pub mod reference;
 pub mod routine;
@@ -22,6 +23,7 @@ pub mod tree;
 
 use crate::check::scope::{ItemKind, ModuleId};
 use crate::diag::Diagnostic;
+use crate::job::Job;
 use crate::routine::Routine;
 use scope::Workspace;
 use test_spec::TestSpec;
@@ -64,19 +66,25 @@ pub fn finish_routine(ws: &mut Workspace, tree: &Node) -> Option<Routine> {
 
 /// Checks every item a module defines; returns its routines (those that checked cleanly).
 pub fn check_module(ws: &mut Workspace, module: ModuleId) -> Vec<Routine> {
-    check_module_items(ws, module).0
+    check_module_items(ws, module).routines
 }
 
-/// Checks every item a module defines; returns its routines and its tests (those that checked
-/// cleanly).
-pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>, Vec<TestSpec>) {
+/// The items of a module that a command can run, those that checked cleanly, in order.
+#[derive(Debug, Clone, Default)]
+pub struct ModuleItems {
+    pub routines: Vec<Routine>,
+    pub tests: Vec<TestSpec>,
+    pub jobs: Vec<Job>,
+}
+
+/// Checks every item a module defines; returns its routines, tests and jobs.
+pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> ModuleItems {
     let definitions: Vec<(ItemKind, String)> = ws.modules[module]
         .definitions
         .iter()
         .map(|d| (d.kind, d.syntax.name.name.clone()))
         .collect();
-    let mut routines = Vec::new();
-    let mut tests = Vec::new();
+    let mut items = ModuleItems::default();
     for (kind, name) in definitions {
         let Some(node) = ws.resolve_item(module, &name) else {
             continue;
@@ -85,7 +93,7 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
         match kind {
             ItemKind::Routine => {
                 if let Some(r) = finish_routine(ws, &node) {
-                    routines.push(r);
+                    items.routines.push(r);
                 }
             }
             ItemKind::Controller => {
@@ -105,7 +113,12 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
             }
             ItemKind::Test => {
                 if let Some(test) = test_item::read_test(ws, &node) {
-                    tests.push(test);
+                    items.tests.push(test);
+                }
+            }
+            ItemKind::Job => {
+                if let Some(job) = job_item::read_job(ws, &node) {
+                    items.jobs.push(job);
                 }
             }
             ItemKind::Calibration => {
@@ -115,7 +128,7 @@ pub fn check_module_items(ws: &mut Workspace, module: ModuleId) -> (Vec<Routine>
         }
         ws.diagnostics.append(&mut diags);
     }
-    (routines, tests)
+    items
 }
 
 /// Names of the routines a module defines, in order.

@@ -44,6 +44,31 @@ test every_test_field {
               peak_force: >= 0 N, peak_torque: >= 0 N*m, duration: >= 0 s },
 }
 
+routine every_retry = every_part { swivel: off }
+
+job every_job_field {
+    routine: every_part,
+    line: { from: (0.62 m, -0.10 m), to: (0.62 m, 0.10 m), spacing: 10 cm, heading: 180 deg },
+    touch: { speed: 5 mm/s, force: 5 N, above: 3 cm, depth: 5 cm },
+    dump: { at: (0.30 m, -0.55 m, 0.0 m), tilt: 120 deg, hold: 1 s,
+            shake: { amplitude: 10 deg, frequency: 2 Hz, cycles: 2 } },
+    until: { scoops: 4, volume: 500 cm^3, time: 10 min },
+    after_stop: "retry",
+    retry: every_retry,
+    end: "home",
+}
+
+job every_grid_field {
+    routine: every_part,
+    grid: { corner: (0.62 m, -0.10 m), rows: 2, columns: 1, spacing: (10 cm, 10 cm), heading: 180 deg },
+    dump: { at: (0.30 m, -0.55 m, 0.0 m), tilt: 120 deg },
+}
+
+test every_job_test_field {
+    job: every_grid_field, terrain: pebbles, trials: 1, seed: 0,
+    expect: { total_volume: >= 0 cm^3, scoops: >= 1, pstops: <= 2, job_time: >= 0 s },
+}
+
 calibration every_calibration_field {
     trials: 2, seed: 0,
     cells: {

@@ -7,7 +7,7 @@ use super::controller::read_controller;
 use super::fields::{Bound, Fields};
 use super::scope::Workspace;
 use super::terrain::read_terrain;
-use super::test_spec::{Expectation, Metric, TestSpec};
+use super::test_spec::{Expectation, Metric, Subject, TestSpec};
 use super::tree::{Map, Node, NodeKind};
 use crate::check::tree::ItemKind;
 use crate::diag::{Diagnostic, suggest};
@@ -25,7 +25,42 @@ pub fn read_test(ws: &mut Workspace, node: &Node) -> Option<TestSpec> {
     let mut diags = Vec::new();
     let mut f = Fields::new(format!("test `{name}`"), fields, node.span);
 
-    let routine_node = item_field(&mut f, "routine", ItemKind::Routine, &mut diags);
+    let job_node = match f.map.get("job") {
+        Some(_) => item_field(&mut f, "job", ItemKind::Job, &mut diags),
+        None => {
+            f.node("job");
+            None
+        }
+    };
+    let routine_node = match (f.map.get("routine"), f.map.get("job")) {
+        (None, Some(_)) => {
+            f.node("routine");
+            None
+        }
+        (Some(_), Some(_)) => {
+            f.node("routine");
+            diags.push(
+                Diagnostic::error(
+                    f.key_span("job").unwrap_or(node.span),
+                    format!("test `{name}` names both a `routine` and a `job`"),
+                )
+                .with_label("one or the other")
+                .with_hint("a test runs one routine, or one job"),
+            );
+            None
+        }
+        _ => item_field(&mut f, "routine", ItemKind::Routine, &mut diags),
+    };
+    if job_node.is_some() && f.map.get("controller").is_some() {
+        diags.push(
+            Diagnostic::error(
+                f.key_span("controller").unwrap_or(node.span),
+                format!("test `{name}` runs a job, whose routines name their controllers"),
+            )
+            .with_label("not for a job")
+            .with_hint("derive the job's routine with the controller instead"),
+        );
+    }
     let controller = f
         .map
         .get("controller")
@@ -38,26 +73,33 @@ pub fn read_test(ws: &mut Workspace, node: &Node) -> Option<TestSpec> {
     let terrain = terrain_node.and_then(|n| read_terrain(&n, &mut diags));
     let trials = count(&mut f, "trials", 1, (1, u64::from(MAX_TRIALS)), &mut diags);
     let seed = count(&mut f, "seed", 0, (0, u64::MAX), &mut diags);
+    let of_job = f.map.get("job").is_some();
     let expectations = f
         .block("expect", &mut diags)
-        .and_then(|(map, span)| read_expect(name, map, span, &mut diags));
+        .and_then(|(map, span)| read_expect(name, map, span, of_job, &mut diags));
     f.finish(&mut diags);
 
-    // The routine's own problems are reported by the routine's reader, at the routine.
-    let routine = routine_node.and_then(|n| super::finish_routine(ws, n));
+    // The routine's (or the job's) own problems are reported by its reader, at the item.
+    let subject = match job_node {
+        Some(n) => super::job_item::read_job(ws, n).map(|job| Subject::Job(Box::new(job))),
+        None => routine_node
+            .and_then(|n| super::finish_routine(ws, n))
+            .map(|mut routine| {
+                if let Some(controller) = controller.clone() {
+                    routine.controller = controller;
+                }
+                Subject::Routine(Box::new(routine))
+            }),
+    };
     let failed = diags.iter().any(Diagnostic::is_error);
     ws.diagnostics.append(&mut diags);
     if failed {
         return None;
     }
-    let mut routine = routine?;
-    if let Some(controller) = controller {
-        routine.controller = controller;
-    }
     Some(TestSpec {
         name: name.to_string(),
         span: node.span,
-        routine,
+        subject: subject?,
         terrain: terrain?,
         trials: u32::try_from(trials?).ok()?,
         seed: seed?,
@@ -114,12 +156,13 @@ pub(super) fn count<'a>(
     (low, high): (u64, u64),
     diags: &mut Vec<Diagnostic>,
 ) -> Option<u64> {
-    // Asked for even when absent, so a misspelt key is offered this one.
-    if f.node(key).is_none() {
-        return Some(default);
-    }
     let bounds = [Bound::AtLeast(low as f64), Bound::AtMost(high as f64)];
-    let value = f.quantity(key, Dim::NONE, &bounds, diags)?;
+    let value = f.quantity_or(key, Dim::NONE, &bounds, default as f64, diags)?;
+    whole(f, key, value, diags)
+}
+
+/// `value` of field `key` as a whole number, or an error at the field.
+pub(super) fn whole(f: &Fields<'_>, key: &str, value: f64, diags: &mut Vec<Diagnostic>) -> Option<u64> {
     if value.fract() != 0.0 {
         let span = f.map.get(key).map_or(f.span, |n| n.span);
         diags.push(
@@ -135,6 +178,7 @@ fn read_expect(
     test: &str,
     map: &Map,
     span: crate::source::Span,
+    of_job: bool,
     diags: &mut Vec<Diagnostic>,
 ) -> Option<Vec<Expectation>> {
     let before = diags.len();
@@ -165,6 +209,14 @@ fn read_expect(
             diags.push(diag);
             continue;
         };
+        if metric.of_jobs() && !of_job {
+            diags.push(
+                Diagnostic::error(entry.key_span, format!("`{}` measures a job, and test `{test}` runs a routine", entry.key))
+                    .with_label("a job's metric")
+                    .with_hint("a routine's metrics: `pstop_rate`, `completion`, `volume`, `volume_pstop_zero`, `peak_force`, `peak_torque`, `duration`"),
+            );
+            continue;
+        }
         match &entry.value.kind {
             NodeKind::Compare(op, bound) if bound.dim == metric.dim() => out.push(Expectation {
                 metric,
@@ -207,6 +259,10 @@ fn example(metric: Metric) -> String {
         Metric::PeakForce => "< 60 N".to_owned(),
         Metric::PeakTorque => "< 10 N*m".to_owned(),
         Metric::Duration => "<= 30 s".to_owned(),
+        Metric::TotalVolume => ">= 1000 cm^3".to_owned(),
+        Metric::Scoops => ">= 10".to_owned(),
+        Metric::Pstops => "<= 1".to_owned(),
+        Metric::JobTime => "<= 15 min".to_owned(),
     };
     format!("{}: {bound}", metric.key())
 }

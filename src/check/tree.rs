@@ -16,19 +16,21 @@ pub enum ItemKind {
     Tool,
     Cell,
     Test,
+    Job,
     Model,
     Calibration,
     Defaults,
 }
 
 impl ItemKind {
-    pub const ALL: [ItemKind; 9] = [
+    pub const ALL: [ItemKind; 10] = [
         ItemKind::Controller,
         ItemKind::Routine,
         ItemKind::Terrain,
         ItemKind::Tool,
         ItemKind::Cell,
         ItemKind::Test,
+        ItemKind::Job,
         ItemKind::Model,
         ItemKind::Calibration,
         ItemKind::Defaults,
@@ -43,6 +45,7 @@ impl ItemKind {
             ItemKind::Tool => "tool",
             ItemKind::Cell => "cell",
             ItemKind::Test => "test",
+            ItemKind::Job => "job",
             ItemKind::Model => "model",
             ItemKind::Calibration => "calibration",
             ItemKind::Defaults => "defaults",

@@ -117,14 +117,21 @@ pub struct SimArgs {
     /// The `.dig` script.
     pub file: PathBuf,
     /// The routine to run (may be omitted when the file has one).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "job")]
     pub routine: Option<String>,
+    /// Run this `job` item instead of a routine: a trial is the whole job, scoop after scoop on
+    /// one terrain that remembers.
+    #[arg(long, value_name = "JOB")]
+    pub job: Option<String>,
+    /// With `--job`: also write one CSV row per scoop of every trial to this file.
+    #[arg(long, value_name = "OUT.csv", requires = "job")]
+    pub csv: Option<PathBuf>,
     /// The terrain: a stdlib or script terrain, or an override such as
     /// `'gravel { density: 1900 kg/m^3 }'`.
     #[arg(long, default_value = "pebbles")]
     pub terrain: String,
     /// Run with this controller instead of the routine's (a name or an override).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "job")]
     pub controller: Option<String>,
     /// Number of trials; trial k uses seed S + k.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
@@ -236,8 +243,21 @@ pub struct PlotArgs {
     #[arg(value_name = "FILE|REC.mcap")]
     pub file: PathBuf,
     /// The routine to draw (for a `.dig` file; may be omitted when the file has one).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "job")]
     pub routine: Option<String>,
+    /// Draw this `job` item instead: the entry points and scoop paths over the box.
+    #[arg(long, value_name = "JOB")]
+    pub job: Option<String>,
+    /// With `--job`: simulate the job once and add the dug surface (sections along and across
+    /// the first scoop's drag).
+    #[arg(long, requires = "job")]
+    pub simulate: bool,
+    /// The terrain `--simulate` digs.
+    #[arg(long, default_value = "pebbles", requires = "simulate")]
+    pub terrain: String,
+    /// The seed `--simulate` runs with.
+    #[arg(long, default_value_t = 0, requires = "simulate")]
+    pub seed: u64,
     /// The SVG file to write.
     #[arg(short, long, value_name = "OUT.svg")]
     pub output: PathBuf,
@@ -524,7 +544,8 @@ Examples:
 Examples:
   shovel sim scripts/paper/ablation.dig --routine raic_primitives --terrain gravel --trials 12
   shovel sim scripts/tutorial/01_first_scoop.dig --format json --record run.mcap
-  shovel sim scripts/paper/obstacles.dig --routine rock_run --terrain rock_in_soil --controller impedance_paper";
+  shovel sim scripts/paper/obstacles.dig --routine rock_run --terrain rock_in_soil --controller impedance_paper
+  shovel sim scripts/jobs/trench.dig --job trench --trials 4 --csv trench.csv --record trench.mcap";
 
     pub const RUN: &str = "\
 Examples:
@@ -554,7 +575,8 @@ Examples:
 Examples:
   shovel plot scripts/tutorial/01_first_scoop.dig -o first_scoop.svg
   shovel plot scripts/paper/primitives.dig --routine swivel_amplitude_high -o swivel.svg
-  shovel plot run.mcap -o run.svg";
+  shovel plot run.mcap -o run.svg
+  shovel plot scripts/jobs/trench.dig --job trench --simulate -o trench.svg";
 
     pub const TEST: &str = "\
 Examples:

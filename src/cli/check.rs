@@ -47,6 +47,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
     let mut test_count = 0;
     let mut primitive_count = 0;
     let mut routines = Vec::new();
+    let mut jobs = Vec::new();
     for path in &files {
         if is_primitive(path) {
             match ws.check_primitive_path(path) {
@@ -75,6 +76,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         routine_count += crate::check::routine_names(&ws, checked.module).len();
         test_count += ws.modules[checked.module].names_of(ItemKind::Test).count();
         routines.extend(checked.routines);
+        jobs.extend(checked.jobs);
     }
     // Compile and preflight every routine that checked, in parallel (the checker's workspace is
     // single-threaded; routines are plain data).
@@ -89,6 +91,25 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
         .collect();
     bar.finish_and_clear();
     ws.diagnostics.extend(refusals);
+    // Every job planned whole, as `sim --job` and `run --job` will before anything moves.
+    let settings = crate::robot::config::RobotConfig::default().approach.settings();
+    let job_refusals: Vec<Diagnostic> = jobs
+        .par_iter()
+        .filter_map(|job| {
+            let home = job.routines.first().map_or(HOME, |r| r.cell.home);
+            crate::run::job::plan_job(job, &home, &settings)
+                .err()
+                .map(|refused| {
+                    Diagnostic::error(
+                        job.span,
+                        format!("preflight refuses job `{}`: {refused}", job.name),
+                    )
+                    .with_label("this job")
+                })
+        })
+        .collect();
+    ws.diagnostics.extend(job_refusals);
+    let job_count = jobs.len();
     let taken = std::mem::take(&mut ws.diagnostics);
     let diagnostics = sorted(&ws, taken);
     let errors = diagnostics.iter().filter(|d| d.is_error()).count() + io_errors.len();
@@ -102,8 +123,13 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
             for err in &io_errors {
                 stdio::eprintln(format!("error: {err}"));
             }
+            // Jobs are named only where there are some, so the line others parse stays as it was.
+            let jobs_text = match job_count {
+                0 => String::new(),
+                n => format!(", {n} job{}", plural(n)),
+            };
             stdio::eprintln(format!(
-                "checked {} file{}, {routine_count} routine{}, {test_count} test{}, {primitive_count} primitive{}: {errors} error{}, {warnings} warning{}",
+                "checked {} file{}, {routine_count} routine{}, {test_count} test{}{jobs_text}, {primitive_count} primitive{}: {errors} error{}, {warnings} warning{}",
                 files.len(),
                 plural(files.len()),
                 plural(routine_count),
@@ -118,6 +144,7 @@ pub(super) fn run(args: &CheckArgs, output: Output) -> Outcome {
                 "files": files.len(),
                 "routines": routine_count,
                 "tests": test_count,
+                "jobs": job_count,
                 "primitives": primitive_count,
                 "errors": errors,
                 "warnings": warnings,

@@ -45,11 +45,66 @@ pub(super) fn routine(file: &Path, wanted: Option<&str>) -> Result<Loaded, Failu
     })
 }
 
+/// A checked file and the job chosen from it.
+pub(super) struct LoadedJob {
+    pub ws: Workspace,
+    pub module: ModuleId,
+    pub job: crate::job::Job,
+}
+
+/// Reads, checks and selects a job (`--job NAME`, or the file's only one).
+pub(super) fn job(file: &Path, wanted: Option<&str>) -> Result<LoadedJob, Failure> {
+    let mut ws = Workspace::new();
+    let checked = pipeline::check_file(&mut ws, file).map_err(|err| Failure::user(cannot_read(file, err)))?;
+    if has_errors(&ws.diagnostics) {
+        let diagnostics = std::mem::take(&mut ws.diagnostics);
+        return Err(Failure::diagnostics(Code::User, &ws.sources, diagnostics));
+    }
+    let names: Vec<String> = ws.modules[checked.module]
+        .names_of(crate::check::scope::ItemKind::Job)
+        .map(str::to_owned)
+        .collect();
+    let name = choose(&names, wanted, "job", file).map_err(Failure::usage)?;
+    let job = checked
+        .jobs
+        .iter()
+        .find(|j| j.name == name)
+        .cloned()
+        .ok_or_else(|| Failure::usage(format!("`{}` has no job `{name}` that checks", file.display())))?;
+    Ok(LoadedJob {
+        ws,
+        module: checked.module,
+        job,
+    })
+}
+
+impl LoadedJob {
+    /// `--terrain TEXT`.
+    pub(super) fn terrain(&mut self, text: &str) -> Result<Terrain, Failure> {
+        terrain_flag(&mut self.ws, self.module, "--terrain", text)
+    }
+
+    /// The job refused by its preflight, as a diagnostic at the job (exit 1).
+    pub(super) fn refused(&self, refused: &crate::run::job::JobRefused) -> Failure {
+        let diag = Diagnostic::error(
+            self.job.span,
+            format!("preflight refuses job `{}`: {refused}", self.job.name),
+        )
+        .with_label("this job")
+        .with_hint("nothing has moved; move or shrink the pattern, or change the routine");
+        Failure::diagnostics(Code::User, &self.ws.sources, vec![diag])
+    }
+}
+
+fn terrain_flag(ws: &mut Workspace, module: ModuleId, flag: &str, text: &str) -> Result<Terrain, Failure> {
+    flags::terrain(ws, Some(module), flag, text)
+        .map_err(|diags| flag_failure(&ws.sources, diags, flag, text, "terrain"))
+}
+
 impl Loaded {
     /// `--terrain TEXT` (`flag` names it in messages: `--terrain (value 2)` in a list).
     pub(super) fn terrain(&mut self, flag: &str, text: &str) -> Result<Terrain, Failure> {
-        flags::terrain(&mut self.ws, Some(self.module), flag, text)
-            .map_err(|diags| flag_failure(&self.ws.sources, diags, flag, text, "terrain"))
+        terrain_flag(&mut self.ws, self.module, flag, text)
     }
 
     /// `--controller TEXT`.

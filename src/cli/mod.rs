@@ -20,6 +20,7 @@ pub mod render;
 mod robot;
 mod run;
 mod sim;
+mod sim_job;
 mod stdio;
 mod sweep;
 mod table;

@@ -22,11 +22,38 @@ pub(super) fn run(args: &PlotArgs, output: Output) -> Outcome {
             }
             plot::recording_svg(file)
         }
+        Ok(Input::Script) if args.job.is_some() => job_svg(args)?,
         Ok(Input::Script) => routine_svg(file, routine, &args.output, output)?,
         Err(err) => Err(err),
     };
     svg.and_then(|svg| plot::write(&args.output, &svg))
         .map_err(|err| Failure::user(err.to_string()))
+}
+
+/// Checks and plans the job (a refusal is an error: a job is drawn as it will run), simulates it
+/// once with `--simulate`, and draws it.
+fn job_svg(args: &PlotArgs) -> Result<Result<String, PlotError>, Failure> {
+    let mut loaded = load::job(&args.file, args.job.as_deref())?;
+    outputs::refuse_overwriting("-o", Some(&args.output), &outputs::inputs(&loaded.ws.sources))?;
+    let settings = crate::robot::config::RobotConfig::default().approach.settings();
+    let job = loaded.job.clone();
+    let plan = crate::run::job::plan_job(&job, &job.routines[0].cell.home, &settings)
+        .map_err(|r| loaded.refused(&r))?;
+    let surface = if args.simulate {
+        let terrain = loaded.terrain(&args.terrain)?;
+        let setup = crate::run::simulate::TrialSetup {
+            seed: args.seed,
+            pace: crate::run::simulate::Pace::Fast,
+            arm: crate::run::simulate::SimArm::ideal(),
+        };
+        let interrupt = super::interrupt::catch();
+        let trial = crate::run::job::simulate_job(&job, &plan, &terrain, &setup, None, &interrupt)
+            .map_err(|err| Failure::user(err.to_string()))?;
+        Some(trial.surface)
+    } else {
+        None
+    };
+    Ok(plot::job_svg(&job, &plan, surface.as_ref()))
 }
 
 /// Checks and compiles the routine (refusing an output over any file it reads), printing preflight's findings as warnings, and draws it.

@@ -21,6 +21,9 @@ use crate::run::simulate::{Pace, SimArm, TrialSetup, load_sag_m, simulate_trial_
 use rayon::prelude::*;
 
 pub(super) fn run(request: &SimArgs) -> Outcome {
+    if let Some(job) = &request.job {
+        return super::sim_job::run(request, job);
+    }
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
     let config = super::run::robot_config(request.config.as_deref())?;
     let arm = SimArm::of(request.arm.model(0).map_err(Failure::usage)?, &config);

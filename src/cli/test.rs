@@ -157,7 +157,7 @@ fn report(sources: &SourceMap, file: &str, spec: &TestSpec, run: &TestRun) -> Re
         passed: run.passed(),
         summary,
         detail,
-        trials: run.trials.len(),
+        trials: run.trials,
         expectations: spec.expectations.len(),
         elapsed: run.elapsed,
     }

@@ -7,6 +7,7 @@
 pub mod bars;
 pub mod error;
 pub mod figure;
+pub mod job;
 pub mod recording;
 pub mod render;
 pub mod routine;
@@ -75,6 +76,15 @@ pub fn recording_svg(path: &Path) -> Result<String, PlotError> {
 pub fn routine_svg(routine: &Routine, trajectory: &Trajectory) -> Result<String, PlotError> {
     let step = routine::outline_step(trajectory.len());
     render::to_svg(&routine::figure(routine, trajectory, step))
+}
+
+/// The SVG of a job's top view, and with the height map a simulated run left, its sections.
+pub fn job_svg(
+    job: &crate::job::Job,
+    plan: &crate::run::job::JobPlan,
+    surface: Option<&crate::record::GridSnapshot>,
+) -> Result<String, PlotError> {
+    render::to_svg(&job::figure(job, plan, surface))
 }
 
 /// Writes the SVG to `out`.

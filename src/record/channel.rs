@@ -27,12 +27,15 @@ pub enum Channel {
     Phase,
     /// P-stops, warnings, the run's end and its metrics (`foxglove.Log`).
     Events,
-    /// Height maps (`foxglove.Grid`), at the start and the end of a simulated run.
+    /// Height maps (`foxglove.Grid`), at the start and the end of a simulated run, and after
+    /// every scoop of a job.
     Terrain,
+    /// One message per scoop of a job, when it ends (`shovel.Scoop`).
+    Scoop,
 }
 
 impl Channel {
-    pub const COUNT: usize = 11;
+    pub const COUNT: usize = 12;
 
     /// Every channel, in registration order.
     pub const ALL: [Channel; Channel::COUNT] = [
@@ -47,6 +50,7 @@ impl Channel {
         Channel::Phase,
         Channel::Events,
         Channel::Terrain,
+        Channel::Scoop,
     ];
 
     /// The channels that carry exactly one message per tick, in the order a tick writes them:
@@ -74,6 +78,7 @@ impl Channel {
             Channel::Phase => "/phase",
             Channel::Events => "/events",
             Channel::Terrain => "/terrain",
+            Channel::Scoop => "/scoop",
         }
     }
 
@@ -88,6 +93,7 @@ impl Channel {
             Channel::Phase => "shovel.Phase",
             Channel::Events => "foxglove.Log",
             Channel::Terrain => "foxglove.Grid",
+            Channel::Scoop => "shovel.Scoop",
         }
     }
 

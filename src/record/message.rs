@@ -191,6 +191,14 @@ impl PhaseMessage {
     }
 }
 
+/// `shovel.Scoop` (`/scoop`): one scoop of a job, when it has ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScoopMessage<'a> {
+    pub timestamp: Time,
+    #[serde(flatten)]
+    pub record: &'a super::ScoopRecord,
+}
+
 /// `foxglove.Log` (`/events`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Log<'a> {
@@ -393,6 +401,48 @@ mod tests {
         {
             let value = check("shovel.Phase", &PhaseMessage::new(t, stage));
             assert_eq!(value["phase"], name);
+        }
+    }
+
+    /// A scoop with every optional field and one without: both validate, and what is absent is
+    /// left out (not `null`, which the schema's numbers would refuse).
+    #[test]
+    fn scoop_messages_validate_with_and_without_their_optional_fields() {
+        let t = Time::from_ns(4_000_000);
+        let mut record = crate::record::ScoopRecord {
+            scoop: 3,
+            retry: true,
+            routine: "raic_primitives".into(),
+            entry: [0.62, -0.12, -0.104],
+            touch_depth_m: Some(0.004),
+            volume_cm3: Some(88.0),
+            pstop: false,
+            completion: 100.0,
+            ending: "completed".into(),
+            job_time_s: 107.9,
+            refused: Some("the touch found no surface".into()),
+        };
+        let value = check(
+            "shovel.Scoop",
+            &ScoopMessage {
+                timestamp: t,
+                record: &record,
+            },
+        );
+        assert_eq!(value["scoop"], 3);
+        assert_eq!(value["retry"], true);
+        assert_eq!(value["entry"], json!([0.62, -0.12, -0.104]));
+        assert_eq!(value["timestamp"], json!({"sec": 0, "nsec": 4_000_000}));
+        (record.touch_depth_m, record.volume_cm3, record.refused) = (None, None, None);
+        let value = check(
+            "shovel.Scoop",
+            &ScoopMessage {
+                timestamp: t,
+                record: &record,
+            },
+        );
+        for absent in ["touch_depth_m", "volume_cm3", "refused"] {
+            assert!(value.get(absent).is_none(), "{value}");
         }
     }
 

@@ -184,7 +184,7 @@ pub enum Level {
 
 /// A height map: `heights[row * columns + column]`, rows along +y, columns along +x, the first
 /// cell's corner at (origin_x, origin_y, z) in the base frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct GridSnapshot {
     pub origin_x: f64,
     pub origin_y: f64,
@@ -196,6 +196,25 @@ pub struct GridSnapshot {
     /// Heights (m), `columns × rows` of them (a grid of another length is not recorded; a
     /// warning on `/events` says so).
     pub heights: Vec<f32>,
+}
+
+/// One scoop of a job as `/scoop` carries it (see the `shovel.Scoop` schema).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScoopRecord {
+    pub scoop: u32,
+    pub retry: bool,
+    pub routine: String,
+    pub entry: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub touch_depth_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub volume_cm3: Option<f64>,
+    pub pstop: bool,
+    pub completion: f64,
+    pub ending: String,
+    pub job_time_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refused: Option<String>,
 }
 
 /// What a finished recording holds.
@@ -217,6 +236,10 @@ pub struct Recorder {
     thread: Option<JoinHandle<Result<Written, RecordError>>>,
     /// Added to every tick handed in: see [`Recorder::start_at`].
     offset: u64,
+    /// Where the current segment starts: see [`Recorder::begin_segment`].
+    base: u64,
+    /// One past the last tick recorded.
+    next: u64,
 }
 
 impl Recorder {
@@ -241,6 +264,8 @@ impl Recorder {
             items,
             thread: Some(thread),
             offset: 0,
+            base: 0,
+            next: 0,
         })
     }
 
@@ -250,6 +275,7 @@ impl Recorder {
     pub fn tick(&mut self, record: &TickRecord) {
         let mut record = *record;
         record.tick += self.offset;
+        self.next = self.next.max(record.tick + 1);
         self.push(Item::Tick(record));
     }
 
@@ -257,7 +283,20 @@ impl Recorder {
     /// recording starts with the descent to the entry point; the routine's own tick 0
     /// follows it, so the routine's loop numbers its ticks from 0 as in the simulator.
     pub fn start_at(&mut self, offset: u64) {
-        self.offset = offset;
+        self.offset = self.base + offset;
+    }
+
+    /// Starts a new segment after everything recorded so far: from now on tick k (and
+    /// [`Recorder::start_at`]'s offsets) count from one past the last tick recorded. A job records
+    /// its scoops one after another in one file this way, each numbering its ticks from 0.
+    pub fn begin_segment(&mut self) {
+        self.base = self.next;
+        self.offset = self.base;
+    }
+
+    /// One past the last tick recorded (the recording's length in ticks).
+    pub fn ticks(&self) -> u64 {
+        self.next
     }
 
     /// A `foxglove.Log` message on `/events` (name `shovel`) at tick `tick`'s time. The string
@@ -272,6 +311,15 @@ impl Recorder {
     pub fn terrain(&mut self, tick: u64, grid: GridSnapshot) {
         let tick = tick + self.offset;
         self.push(Item::Terrain { tick, grid });
+    }
+
+    /// A `shovel.Scoop` message on `/scoop` at tick `tick`'s time (a job's scoop has ended).
+    pub fn scoop(&mut self, tick: u64, record: ScoopRecord) {
+        let tick = tick + self.offset;
+        self.push(Item::Scoop {
+            tick,
+            record: Box::new(record),
+        });
     }
 
     /// The file being written.

@@ -9,7 +9,7 @@
 use serde_json::{Value, json};
 
 /// Every schema a recording registers, by name.
-pub const NAMES: [&str; 8] = [
+pub const NAMES: [&str; 9] = [
     "foxglove.PoseInFrame",
     "foxglove.FrameTransform",
     "foxglove.Log",
@@ -18,6 +18,7 @@ pub const NAMES: [&str; 8] = [
     "shovel.Gains",
     "shovel.Joints",
     "shovel.Phase",
+    "shovel.Scoop",
 ];
 
 /// The phases `/phase` may carry: the plan's phases, `settle` (after the plan has ended) and
@@ -25,7 +26,7 @@ pub const NAMES: [&str; 8] = [
 pub const PHASES: [&str; 6] = ["penetrate", "drag", "scoop", "lift", "settle", "approach"];
 
 /// Every schema, in [`NAMES`] order, with its name.
-pub fn all() -> [(&'static str, Value); 8] {
+pub fn all() -> [(&'static str, Value); 9] {
     [
         (NAMES[0], pose_in_frame()),
         (NAMES[1], frame_transform()),
@@ -35,6 +36,7 @@ pub fn all() -> [(&'static str, Value); 8] {
         (NAMES[5], gains()),
         (NAMES[6], joints()),
         (NAMES[7], phase()),
+        (NAMES[8], scoop()),
     ]
 }
 
@@ -288,6 +290,32 @@ fn phase() -> Value {
     })
 }
 
+fn scoop() -> Value {
+    json!({
+        "title": "shovel.Scoop",
+        "description": "One scoop of a job, when it has ended (and been dumped)",
+        "type": "object",
+        "properties": {
+            "timestamp": time("when the scoop ended"),
+            "scoop": {"type": "integer", "description": "which scoop of the job, from 1"},
+            "retry": {"type": "boolean", "description": "whether this was the retry of that scoop"},
+            "routine": {"type": "string"},
+            "entry": {
+                "type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3,
+                "description": "the entry point it started at, base frame (m)"
+            },
+            "touch_depth_m": {"type": "number", "description": "how far below the assumed surface a touch found it (m); absent without a touch"},
+            "volume_cm3": {"type": "number", "description": "bank volume dumped (cm³); absent on the robot"},
+            "pstop": {"type": "boolean"},
+            "completion": {"type": "number", "minimum": 0, "maximum": 100},
+            "ending": {"type": "string"},
+            "job_time_s": {"type": "number", "description": "job time when it ended (s)"},
+            "refused": {"type": "string", "description": "why it did not run, when it did not"}
+        },
+        "required": ["timestamp", "scoop", "retry", "routine", "entry", "pstop", "completion", "ending", "job_time_s"]
+    })
+}
+
 /// A structural JSON Schema check covering the keywords these schemas use (`type`,
 /// `properties`, `required`, `items`, `minItems`/`maxItems`, `minimum`/`maximum`, `enum`,
 /// `oneOf` of `const`s); properties the schema does not declare are an error, to catch typos.
@@ -300,6 +328,7 @@ pub(crate) fn validate(schema: &Value, value: &Value, at: &str) -> Result<(), St
             "string" => value.is_string(),
             "number" => value.is_number(),
             "integer" => value.is_u64() || value.is_i64(),
+            "boolean" => value.is_boolean(),
             other => return Err(format!("{at}: the schema uses type `{other}`")),
         };
         if !ok {

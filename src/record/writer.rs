@@ -68,6 +68,10 @@ pub(super) enum Item {
         tick: u64,
         grid: GridSnapshot,
     },
+    Scoop {
+        tick: u64,
+        record: Box<super::ScoopRecord>,
+    },
     /// The recorder is finishing: stop after this.
     End,
 }
@@ -184,6 +188,14 @@ impl Sink {
             Item::Tick(record) => self.tick(&record),
             Item::Event { tick, level, message } => self.event(tick, level, &message),
             Item::Terrain { tick, grid } => self.terrain(tick, &grid),
+            Item::Scoop { tick, record } => {
+                let ns = tick_ns(tick);
+                let message = super::message::ScoopMessage {
+                    timestamp: Time::from_ns(ns),
+                    record: &record,
+                };
+                self.put(Channel::Scoop, ns, &message)
+            }
             Item::End => Ok(()),
         };
         if let Err(error) = result {

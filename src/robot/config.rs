@@ -116,6 +116,18 @@ pub struct Approach {
     pub rise_speed_m_s: f64,
 }
 
+impl Approach {
+    /// The motions' settings, as the planners take them.
+    pub fn settings(&self) -> crate::robot::approach::ApproachSettings {
+        crate::robot::approach::ApproachSettings {
+            hover_height_m: self.hover_height_m,
+            joint_speed_rad_s: self.joint_speed_rad_s,
+            descent_speed_m_s: self.descent_speed_m_s,
+            rise_speed_m_s: self.rise_speed_m_s,
+        }
+    }
+}
+
 impl Default for Approach {
     fn default() -> Self {
         Approach {

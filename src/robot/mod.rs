@@ -7,6 +7,7 @@
 
 pub mod approach;
 pub mod config;
+pub mod dump;
 pub mod motion;
 pub mod preflight;
 pub mod program;

@@ -47,6 +47,15 @@ pub enum MotionError {
         value: f64,
         limit: f64,
     },
+    #[error(
+        "joint {joint} would turn at {speed:.2} rad/s during the {motion}, beyond its {limit:.2} rad/s (near a wrist singularity the scoop's turn asks a joint for more)"
+    )]
+    JointSpeed {
+        motion: &'static str,
+        joint: usize,
+        speed: f64,
+        limit: f64,
+    },
     #[error("the settings are not usable: {0}")]
     Settings(String),
 }
@@ -108,6 +117,64 @@ pub fn straight_line(
         previous = q;
     }
     Ok(out)
+}
+
+/// The scoop turned about the horizontal `axis` through its frame's origin, from `from_angle`
+/// to `to_angle` (rad, about `level`, the pose at angle 0) over `duration_s`, position held,
+/// following the IK branch of `from_joints`; `from_joints` (excluded) to the end (included).
+#[allow(clippy::too_many_arguments)]
+pub fn turn(
+    level: &Pose,
+    axis: &nalgebra::Unit<nalgebra::Vector3<f64>>,
+    (from_angle, to_angle): (f64, f64),
+    duration_s: f64,
+    from_joints: &Joints,
+    tool: &Tool,
+    motion: &'static str,
+) -> Result<Vec<(Pose, Joints)>, MotionError> {
+    // The duration as asked (a shake's quarter swing is shorter than a move's shortest).
+    let n = crate::trajectory::periods_for(duration_s).max(1);
+    let mut previous = *from_joints;
+    let mut out = Vec::with_capacity(n);
+    for k in 1..=n {
+        let angle = from_angle + quintic(k as f64 / n as f64) * (to_angle - from_angle);
+        let rotation = nalgebra::UnitQuaternion::from_axis_angle(axis, angle) * level.rotation;
+        let pose = Pose::from_parts(level.translation, rotation);
+        let q = ur5e::inverse_on_branch(&tool.flange_pose(&pose), Branch::of(&previous))
+            .and_then(|q| ur5e::unwrap_near(&q, &previous))
+            .filter(|q| ur5e::joint_distance(q, &previous) < BRANCH_JUMP)
+            .ok_or(MotionError::LeavesBranch {
+                motion,
+                z: level.translation.vector.z,
+            })?;
+        out.push((pose, q));
+        previous = q;
+    }
+    Ok(out)
+}
+
+/// The duration of a turn through `angle` (rad) at peak rate `rate` (rad/s).
+pub fn turn_duration(angle: f64, rate: f64) -> f64 {
+    QUINTIC_PEAK * angle.abs() / rate
+}
+
+/// Every joint's speed from `previous` to `q` (one control period) within the cell's limit.
+pub fn check_joint_speed(
+    previous: &Joints,
+    q: &Joints,
+    cell: &Cell,
+    motion: &'static str,
+) -> Result<(), MotionError> {
+    let dt = crate::trajectory::DT;
+    match (0..6).find(|&j| (q[j] - previous[j]).abs() / dt > cell.joint_speed) {
+        Some(j) => Err(MotionError::JointSpeed {
+            motion,
+            joint: j + 1,
+            speed: (q[j] - previous[j]).abs() / dt,
+            limit: cell.joint_speed,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Every joint within the cell's position limit.

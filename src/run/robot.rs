@@ -22,7 +22,7 @@ use crate::control::Control;
 use crate::diag::Diagnostic;
 use crate::pipeline;
 use crate::record::{Level, RecordError, Recorder, RunInfo, Stage, TickRecord};
-use crate::robot::approach::{self, ApproachSettings};
+use crate::robot::approach;
 use crate::robot::config::RobotConfig;
 use crate::robot::motion::MotionError;
 use crate::robot::program::program;
@@ -218,12 +218,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
             source: MotionError::Settings("the routine has no samples".into()),
         });
     };
-    let settings = ApproachSettings {
-        hover_height_m: config.approach.hover_height_m,
-        joint_speed_rad_s: config.approach.joint_speed_rad_s,
-        descent_speed_m_s: config.approach.descent_speed_m_s,
-        rise_speed_m_s: config.approach.rise_speed_m_s,
-    };
+    let settings = config.approach.settings();
     let approach = approach::plan(
         &first.q,
         &entry.pose,

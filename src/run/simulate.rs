@@ -103,27 +103,14 @@ pub fn simulate_trial_on(
     mut recorder: Option<&mut Recorder>,
     interrupt: &AtomicBool,
 ) -> Result<Trial, SimError> {
-    let (seed, pace) = (setup.seed, setup.pace);
+    let seed = setup.seed;
     let model = TerrainModel::new(terrain, &routine.cell, &routine.tool, seed).map_err(|source| {
         SimError::Terrain {
             terrain: terrain.name.clone(),
             source,
         }
     })?;
-    let arm = &setup.arm;
-    let model_here = match arm.model {
-        ArmModel::Realistic(sensor) => ArmModel::Realistic(SensorSettings { seed, ..sensor }),
-        ArmModel::Ideal => ArmModel::Ideal,
-    };
-    let mut backend = SimBackend::new(&routine.tool, &routine.cell, model).with_arm(
-        &model_here,
-        arm.lookahead_time_s,
-        arm.gain,
-        arm.bias_samples,
-    );
-    if pace == Pace::Realtime {
-        backend = backend.realtime();
-    }
+    let mut backend = sim_backend(&routine.tool, &routine.cell, model, setup);
     if let Some(r) = recorder.as_deref_mut() {
         r.terrain(0, snapshot(&backend.medium));
     }
@@ -162,8 +149,36 @@ pub fn simulate_trial_on(
     Ok(Trial { metrics, outcome })
 }
 
+/// The simulated arm of `setup` over `model`: its sensor seeded with the trial's seed, paced as
+/// asked.
+pub(crate) fn sim_backend(
+    tool: &crate::routine::Tool,
+    cell: &crate::routine::Cell,
+    model: TerrainModel,
+    setup: &TrialSetup,
+) -> SimBackend<TerrainModel> {
+    let arm = &setup.arm;
+    let model_here = match arm.model {
+        ArmModel::Realistic(sensor) => ArmModel::Realistic(SensorSettings {
+            seed: setup.seed,
+            ..sensor
+        }),
+        ArmModel::Ideal => ArmModel::Ideal,
+    };
+    let backend = SimBackend::new(tool, cell, model).with_arm(
+        &model_here,
+        arm.lookahead_time_s,
+        arm.gain,
+        arm.bias_samples,
+    );
+    match setup.pace {
+        Pace::Realtime => backend.realtime(),
+        Pace::Fast => backend,
+    }
+}
+
 /// The height map as a recording's grid message.
-fn snapshot(model: &TerrainModel) -> GridSnapshot {
+pub(crate) fn snapshot(model: &TerrainModel) -> GridSnapshot {
     let view = model.heightmap();
     GridSnapshot {
         origin_x: view.origin[0],

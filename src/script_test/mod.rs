@@ -9,6 +9,7 @@ pub mod run;
 
 pub use crate::check::test_spec::{Expectation, Metric, TestSpec};
 use crate::parse::ast::CompareOp;
+use crate::run::job::JobTrial;
 use crate::run::metrics::{Summary, TrialMetrics};
 
 /// The runner's side of a metric: its value over what the trials measured.
@@ -25,6 +26,28 @@ impl Metric {
             Metric::PeakForce => summary.max_peak_force_n,
             Metric::PeakTorque => trials.iter().map(|t| t.peak_torque_nm).fold(f64::NAN, f64::max),
             Metric::Duration => summary.duration_s.mean,
+            // A job's metrics are measured over jobs ([`Metric::measure_jobs`]).
+            Metric::TotalVolume | Metric::Scoops | Metric::Pstops | Metric::JobTime => f64::NAN,
+        }
+    }
+
+    /// The metric over whole jobs, in SI: the mean over trials of the job's total. A routine's
+    /// metric is measured over every scoop of every trial.
+    pub fn measure_jobs(self, trials: &[JobTrial]) -> f64 {
+        let mean =
+            |value: &dyn Fn(&JobTrial) -> f64| trials.iter().map(value).sum::<f64>() / trials.len() as f64;
+        match self {
+            Metric::TotalVolume => mean(&|t| t.total_volume_cm3 * 1e-6),
+            Metric::Scoops => mean(&|t| t.scoops.len() as f64),
+            Metric::Pstops => mean(&|t| t.pstops as f64),
+            Metric::JobTime => mean(&|t| t.duration_s),
+            routine_metric => {
+                let scoops: Vec<TrialMetrics> = trials
+                    .iter()
+                    .flat_map(|t| t.scoops.iter().map(|s| s.metrics.clone()))
+                    .collect();
+                routine_metric.measure(&scoops)
+            }
         }
     }
 }
@@ -40,7 +63,15 @@ pub struct Verdict {
 impl Expectation {
     /// Compares the measured value with the bound; NaN never holds.
     pub fn judge(&self, trials: &[TrialMetrics]) -> Verdict {
-        let measured = self.metric.measure(trials);
+        self.verdict(self.metric.measure(trials))
+    }
+
+    /// The same over whole jobs.
+    pub fn judge_jobs(&self, trials: &[JobTrial]) -> Verdict {
+        self.verdict(self.metric.measure_jobs(trials))
+    }
+
+    fn verdict(&self, measured: f64) -> Verdict {
         let holds = match self.op {
             CompareOp::Less => measured < self.bound,
             CompareOp::LessEqual => measured <= self.bound,

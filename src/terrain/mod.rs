@@ -951,6 +951,19 @@ impl TerrainModel {
         held
     }
 
+    /// The highest surface under a level cutting edge `width` wide, centred at (x, y) and lying
+    /// across `heading` (what a touch descent meets first); `None` when none of it is over the box.
+    pub fn surface_under_edge(&self, x: f64, y: f64, heading: f64, width: f64) -> Option<f64> {
+        const SAMPLES: usize = 9;
+        let across = (-heading.sin(), heading.cos());
+        (0..SAMPLES)
+            .filter_map(|k| {
+                let s = (k as f64 / (SAMPLES - 1) as f64 - 0.5) * width;
+                self.map.height_at(x + s * across.0, y + s * across.1)
+            })
+            .reduce(f64::max)
+    }
+
     /// Read-only view of the height map (f64 heights, row-major, rows along y).
     pub fn heightmap(&self) -> HeightMapView<'_> {
         self.map.view()

@@ -35,7 +35,7 @@ PER_TICK = {
     "/joints": "shovel.Joints",
     "/phase": "shovel.Phase",
 }
-OCCASIONAL = {"/events": "foxglove.Log", "/terrain": "foxglove.Grid"}
+OCCASIONAL = {"/events": "foxglove.Log", "/terrain": "foxglove.Grid", "/scoop": "shovel.Scoop"}
 CHANNELS = {**PER_TICK, **OCCASIONAL}
 METADATA_KEYS = {"routine", "source", "controller", "terrain", "seed", "version"}
 

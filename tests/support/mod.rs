@@ -183,31 +183,39 @@ pub(crate) fn python_streams_recording(path: &Path) -> Option<serde_json::Value>
 /// reads `path` and finds `ticks` messages on every per-tick channel. Skipped when
 /// `SHOVEL_PYTHON` is not set, unless `SHOVEL_REQUIRE_PEERS` says the peers must run.
 pub(crate) fn python_reads_recording(path: &Path, ticks: usize) {
+    let Some(report) = python_report(path, Some(ticks)) else {
+        return;
+    };
+    let tool = &report["channels"]["/tool"];
+    assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
+    assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
+}
+
+/// The official reader's report on `path` (it found nothing structurally wrong, and with
+/// `ticks` that many messages on every per-tick channel); `None` when the peer is skipped as for
+/// [`python_reads_recording`].
+pub(crate) fn python_report(path: &Path, ticks: Option<usize>) -> Option<serde_json::Value> {
     let Some(python) = std::env::var_os("SHOVEL_PYTHON") else {
         assert!(
             std::env::var_os("SHOVEL_REQUIRE_PEERS").is_none(),
             "SHOVEL_REQUIRE_PEERS is set but SHOVEL_PYTHON is not"
         );
         eprintln!("skipped the Python mcap reader: set SHOVEL_PYTHON to a python with `mcap` (.ci/run does)");
-        return;
+        return None;
     };
-    let out = std::process::Command::new(python)
-        .arg(repo().join("tests/peer/read_recording.py"))
-        .arg(path)
-        .arg("--ticks")
-        .arg(ticks.to_string())
-        .output()
-        .expect("run python");
+    let mut command = std::process::Command::new(python);
+    command.arg(repo().join("tests/peer/read_recording.py")).arg(path);
+    if let Some(ticks) = ticks {
+        command.arg("--ticks").arg(ticks.to_string());
+    }
+    let out = command.output().expect("run python");
     assert!(
         out.status.success(),
         "python reader: {}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the reader prints JSON");
-    let tool = &report["channels"]["/tool"];
-    assert_eq!(tool["count"].as_u64(), Some(ticks as u64), "{report}");
-    assert_eq!(tool["schema"], "foxglove.PoseInFrame", "{report}");
+    Some(serde_json::from_slice(&out.stdout).expect("the reader prints JSON"))
 }
 
 /// The emulator with the stdlib's lab cell and scoop on `bind`, free air.

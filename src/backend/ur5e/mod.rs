@@ -160,17 +160,39 @@ impl Ur5eBackend {
         interrupt: &AtomicBool,
         mut each: impl FnMut(&RobotState, &Pose, &Vector6<f64>),
     ) -> Result<(), Ur5eError> {
-        for target in targets {
+        self.stream_until(targets, interrupt, |state, measured, wrench| {
+            each(state, measured, wrench);
+            false
+        })
+        .map(|_| ())
+    }
+
+    /// [`Ur5eBackend::stream`] that stops early, holding the arm where it is, on the first
+    /// package for which `done` is true (a guarded move: the touch's descent). Returns how many
+    /// targets were sent before it stopped (all of them when `done` never held), and the pose
+    /// measured on the package that stopped it.
+    pub fn stream_until(
+        &mut self,
+        targets: &[Joints],
+        interrupt: &AtomicBool,
+        mut done: impl FnMut(&RobotState, &Pose, &Vector6<f64>) -> bool,
+    ) -> Result<(usize, Option<Pose>), Ur5eError> {
+        for (sent, target) in targets.iter().enumerate() {
             let state = self.receive_moving()?;
             if interrupt.load(Ordering::Relaxed) {
                 return Err(Ur5eError::Interrupted);
             }
             let (measured, wrench) = self.pose_and_wrench(&state);
-            each(&state, &measured, &wrench);
+            if done(&state, &measured, &wrench) {
+                // Hold where the arm is, not where the last target would have taken it.
+                self.target = state.q;
+                self.link.send(Command::Servo, &state.q)?;
+                return Ok((sent, Some(measured)));
+            }
             self.link.send(Command::Servo, target)?;
             self.target = *target;
         }
-        Ok(())
+        Ok((targets.len(), None))
     }
 
     /// Holds the last target for `settle_ticks` periods (the arm comes to rest), then for

@@ -14,7 +14,7 @@ use super::eval::eval_unit;
 use super::fields::{Bound, Fields};
 use super::scope::{Lookup, Workspace};
 use super::terrain::read_terrain;
-use super::test_item::{MAX_TRIALS, count, item_field};
+use super::test_item::{MAX_TRIALS, count, item_field, whole};
 use super::tree::{Entry, Map, Node, NodeKind};
 use crate::check::tree::ItemKind;
 use crate::diag::{Diagnostic, has_errors, suggest};
@@ -705,9 +705,11 @@ fn read_search(
         &[Bound::Above(0.0), Bound::AtMost(1.0)],
         diags,
     );
-    let max_evaluations = match f.node("max_evaluations") {
-        Some(_) => count(&mut f, "max_evaluations", 1, (1, u64::MAX), diags).map(Some),
-        None => Some(None),
+    let bounds = [Bound::AtLeast(1.0), Bound::AtMost(u64::MAX as f64)];
+    let max_evaluations = match f.optional_quantity("max_evaluations", Dim::NONE, &bounds, diags) {
+        Some(Some(n)) => whole(&f, "max_evaluations", n, diags).map(Some),
+        Some(None) => Some(None),
+        None => None,
     };
     f.finish(diags);
     Some(Search {
