@@ -58,8 +58,9 @@ fn each_pass_of_the_trench_brings_up_less_as_it_deepens() {
             .iter()
             .map(|s| s["touch_depth_m"].as_f64().expect("a touch"))
             .collect();
+        // 5 N of the bed's resistance builds a centimetre or two into fresh pebbles.
         assert!(
-            depths[0].abs() < 0.01,
+            (0.01..0.03).contains(&depths[0]),
             "the first touch meets the flat bed: {depths:?}"
         );
         assert!(
@@ -90,7 +91,8 @@ fn the_patch_job_stops_at_its_volume_target() {
 }
 
 /// On gravel the plain cut (RAIC + PDS) jams in some scoops; each such P-stop is followed at the
-/// same entry by the retry with the primitives, which completes (seeds 0–3 hold at least one).
+/// same entry by the retry with the primitives (seeds 0–3 hold several), which brings up more
+/// than the jammed cut did.
 #[test]
 fn on_gravel_a_protective_stop_is_followed_by_the_primitives_retry() {
     let mut retries = 0;
@@ -104,6 +106,8 @@ fn on_gravel_a_protective_stop_is_followed_by_the_primitives_retry() {
                 assert_eq!(next["metrics"]["routine"], "raic_primitives");
                 assert_eq!(next["entry"][0], scoop["entry"][0]);
                 assert_eq!(next["entry"][1], scoop["entry"][1]);
+                let volume = |s: &Value| s["metrics"]["volume_cm3"].as_f64().expect("a volume");
+                assert!(volume(next) > volume(scoop), "{trial}");
                 retries += 1;
             }
         }

@@ -27,6 +27,7 @@ mod readme;
 mod record_cli;
 mod recording;
 mod reference;
+mod robot_job;
 mod robot_realistic;
 mod robot_run;
 mod script_tests;

@@ -132,10 +132,10 @@ fn write_run(path: &Path) -> RecordingSummary {
     for k in 0..TICKS {
         recorder.tick(&tick(k));
         if k == TICKS / 2 {
-            recorder.scoop(k, scoop(1));
+            recorder.scoop(scoop(1));
         }
     }
-    recorder.scoop(TICKS - 1, scoop(2));
+    recorder.scoop(scoop(2));
     recorder.event(
         TICKS - 1,
         Level::Warning,

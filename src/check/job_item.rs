@@ -584,3 +584,7 @@ fn check_touch_force(touch: &Touch, routine: &Routine, fields: &Map, diags: &mut
         );
     }
 }
+
+#[cfg(test)]
+#[path = "job_item_tests.rs"]
+mod tests;

@@ -168,8 +168,15 @@ pub struct RunArgs {
     #[arg(long, value_name = "HOST")]
     pub robot: String,
     /// The routine to run (may be omitted when the file has one).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "job")]
     pub routine: Option<String>,
+    /// Run this `job` item instead of a routine: touch, scoop and dump, scoop after scoop, then
+    /// home (the whole job is preflighted first).
+    #[arg(long, value_name = "JOB")]
+    pub job: Option<String>,
+    /// With `--job`: run only its first N scoops (a try-out of a long job).
+    #[arg(long, value_name = "N", requires = "job", value_parser = clap::value_parser!(u32).range(1..))]
+    pub scoops: Option<u32>,
     /// Robot settings (TOML; defaults and every key documented in stdlib/robot.toml).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,

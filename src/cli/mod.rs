@@ -19,6 +19,7 @@ mod record;
 pub mod render;
 mod robot;
 mod run;
+mod run_job;
 mod sim;
 mod sim_job;
 mod stdio;

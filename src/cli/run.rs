@@ -16,6 +16,9 @@ use crate::run::robot::{Retract, RobotError, RobotRequest, RobotTrial, run_on_ro
 use crate::source::SourceMap;
 
 pub(super) fn run(request: &RunArgs) -> Outcome {
+    if let Some(job) = &request.job {
+        return super::run_job::run(request, job);
+    }
     let mut loaded = load::routine(&request.file, request.routine.as_deref())?;
     let terrain = match request.terrain.as_deref() {
         Some(text) => Some((text, loaded.terrain("--terrain", text)?.material.density)),

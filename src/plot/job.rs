@@ -4,8 +4,8 @@
 //! drag and across it — against the surface before the job. Input: the checked job, its plan and
 //! optionally the height map the simulated job left.
 
-use super::figure::{Axis, Figure, Panel, Region, Series, padded_range};
-use super::routine::{EDGE_PATH, TERRAIN_BOX};
+use super::figure::{Figure, Panel, Region, Series};
+use super::routine::{EDGE_PATH, TERRAIN_BOX, axis, fit};
 use super::style;
 use crate::job::Job;
 use crate::record::GridSnapshot;
@@ -154,26 +154,4 @@ fn section(
     panel.series.push(Series::new(AFTER, after, style::SURFACE));
     fit(&mut panel);
     panel
-}
-
-fn axis(label: &str) -> Axis {
-    Axis {
-        label: label.to_owned(),
-        range: 0.0..1.0,
-    }
-}
-
-fn fit(panel: &mut Panel) {
-    let points: Vec<(f64, f64)> = panel
-        .regions
-        .iter()
-        .flat_map(|r| r.points.iter().copied())
-        .chain(panel.series.iter().flat_map(|s| s.points.iter().copied()))
-        .collect();
-    if let Some(x) = padded_range(points.iter().map(|p| p.0), 0.05, 0.05) {
-        panel.x.range = x;
-    }
-    if let Some(y) = padded_range(points.iter().map(|p| p.1), 0.05, 0.02) {
-        panel.y.range = y;
-    }
 }

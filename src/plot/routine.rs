@@ -184,7 +184,7 @@ fn top_view(cell: &Cell, trajectory: &Trajectory) -> Panel {
     panel
 }
 
-fn axis(label: &str) -> Axis {
+pub(super) fn axis(label: &str) -> Axis {
     Axis {
         label: label.to_owned(),
         range: 0.0..1.0,
@@ -192,7 +192,7 @@ fn axis(label: &str) -> Axis {
 }
 
 /// Sets both axes to span everything the panel draws, with a margin.
-fn fit(panel: &mut Panel) {
+pub(super) fn fit(panel: &mut Panel) {
     let points = || {
         panel
             .regions

@@ -313,9 +313,9 @@ impl Recorder {
         self.push(Item::Terrain { tick, grid });
     }
 
-    /// A `shovel.Scoop` message on `/scoop` at tick `tick`'s time (a job's scoop has ended).
-    pub fn scoop(&mut self, tick: u64, record: ScoopRecord) {
-        let tick = tick + self.offset;
+    /// A `shovel.Scoop` message on `/scoop` at the last tick recorded (a job's scoop has ended).
+    pub fn scoop(&mut self, record: ScoopRecord) {
+        let tick = self.next.saturating_sub(1);
         self.push(Item::Scoop {
             tick,
             record: Box::new(record),

@@ -77,10 +77,7 @@ pub fn plan(
     ]) {
         return Err(MotionError::Settings(format!("{settings:?}")));
     }
-    let rise: Vec<Joints> = retract::rise(current, tool, cell, settings.rise_speed_m_s)?
-        .into_iter()
-        .map(|(_, q)| q)
-        .collect();
+    let rise = retract::rise_joints(current, tool, cell, settings.rise_speed_m_s)?;
     let top = rise.last().copied().unwrap_or(*current);
     let height = settings.hover_height_m;
     let hover = Translation3::from(Vector3::new(0.0, 0.0, height)) * entry;

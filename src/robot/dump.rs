@@ -65,10 +65,7 @@ pub fn plan(
     if !motion::positive(&[settings.joint_speed_rad_s, settings.rise_speed_m_s]) {
         return Err(MotionError::Settings(format!("{settings:?}")));
     }
-    let rise: Vec<Joints> = retract::rise(current, tool, cell, settings.rise_speed_m_s)?
-        .into_iter()
-        .map(|(_, q)| q)
-        .collect();
+    let rise = retract::rise_joints(current, tool, cell, settings.rise_speed_m_s)?;
     let top = rise.last().copied().unwrap_or(*current);
     let carried = ur5e::forward(&top) * tool.flange.inverse();
     let level = Pose::from_parts(dump.at.into(), carried.rotation);

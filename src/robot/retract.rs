@@ -52,6 +52,19 @@ pub fn rise(
     Ok(line)
 }
 
+/// The joints of [`rise`] alone, what the moves that start with it stream.
+pub fn rise_joints(
+    current: &Joints,
+    tool: &Tool,
+    cell: &Cell,
+    speed_m_s: f64,
+) -> Result<Vec<Joints>, MotionError> {
+    Ok(rise(current, tool, cell, speed_m_s)?
+        .into_iter()
+        .map(|(_, q)| q)
+        .collect())
+}
+
 /// The move home: the rise, then a joint move to the cell's home joints.
 #[derive(Debug, Clone)]
 pub struct Homing {
@@ -80,10 +93,7 @@ pub fn home(
             "joint speed {joint_speed_rad_s} rad/s"
         )));
     }
-    let rise: Vec<Joints> = rise(current, tool, cell, rise_speed_m_s)?
-        .into_iter()
-        .map(|(_, q)| q)
-        .collect();
+    let rise = rise_joints(current, tool, cell, rise_speed_m_s)?;
     let top = rise.last().copied().unwrap_or(*current);
     let joint_move = motion::joint_move(&top, &cell.home, joint_speed_rad_s);
     for q in &joint_move {

@@ -394,7 +394,7 @@ pub fn simulate_job(
         let mut attempt = Some((&scoop.scoop, false));
         while let Some((proved, retry)) = attempt.take() {
             trial.duration_s += scoop.approach_s;
-            let (runnable, touch_depth_m) = match touched(job, proved, &backend.medium) {
+            let (runnable, touch_depth_m) = match touched(job, proved, &mut backend.medium) {
                 Ok(found) => found,
                 Err(why) => {
                     trial.scoops.push(refused_scoop(
@@ -451,7 +451,7 @@ pub fn simulate_job(
                 // At the scoop's last tick, in its segment.
                 let last = outcome.ticks.saturating_sub(1);
                 r.terrain(last, snapshot(&backend.medium));
-                r.scoop(last, result.record());
+                r.scoop(result.record());
                 if let Some(cause) = backend.stop_cause {
                     let message = format!("scoop {}: protective stop at |f| = {:.1} N", k + 1, cause.force);
                     r.event(cause.tick, Level::Warning, message);
@@ -495,37 +495,45 @@ fn after_stop<'a>(job: &Job, scoop: &'a PlannedScoop, was_retry: bool) -> Option
     }
 }
 
-/// With a touch: the highest surface under the cutting edge at the entry, met by the descent
-/// from its top, and the scoop placed and proved there (`Some`), with the depth found below the
-/// assumed surface; on the assumed surface, nothing to do (`None`). The force threshold is not
-/// modelled: the descent stops where the edge meets the height map (a few newtons on a granular
-/// bed are a millimetre or two of penetration).
+/// With a touch: the guarded descent against the terrain model — the scoop at its entry
+/// orientation, from `above` over the entry's height straight down at the touch's speed, one
+/// terrain step a control period, until the vertical force on it reaches the threshold (what the
+/// robot does, [`crate::run::robot_job`]) — and the scoop placed and proved there (`Some`), with
+/// the depth found below the entry's height; on the assumed surface, nothing to do (`None`). The
+/// descent's penetration is the bed's own: it loosens what it pushes into, as the robot's would.
 fn touched(
     job: &Job,
     proved: &Proved,
-    model: &TerrainModel,
+    model: &mut TerrainModel,
 ) -> Result<(Option<Proved>, Option<f64>), String> {
     let Surface::Touch(touch) = job.surface else {
         return Ok((None, None));
     };
     let routine = &proved.routine;
-    let start = routine.start;
-    let assumed = start.entry.z;
-    let top = assumed + touch.above_m;
-    let found = model
-        .surface_under_edge(start.entry.x, start.entry.y, start.heading, routine.tool.width)
-        .map(|z| z.min(top));
-    let contact = match found {
-        Some(z) if z >= assumed - touch.depth_m => z,
-        _ => {
-            return Err(format!(
-                "the touch found no surface within {:.0} cm below the assumed one",
-                touch.depth_m * 100.0
-            ));
+    let Some(entry) = proved.planned.trajectory().samples.first().map(|s| s.pose) else {
+        return Err("the scoop has no motion".into());
+    };
+    let assumed = entry.translation.vector.z;
+    let step = nalgebra::Translation3::new(0.0, 0.0, -touch.speed_m_s * DT);
+    let mut pose = nalgebra::Translation3::new(0.0, 0.0, touch.above_m) * entry;
+    let mut contact = None;
+    while pose.translation.vector.z > assumed - touch.depth_m {
+        let next = step * pose;
+        let wrench = model.step(&pose, &next, DT);
+        pose = next;
+        if wrench[2].abs() >= touch.force_n {
+            contact = Some(pose.translation.vector.z);
+            break;
         }
+    }
+    let Some(contact) = contact else {
+        return Err(format!(
+            "the touch found no surface within {:.0} cm below the entry's height",
+            touch.depth_m * 100.0
+        ));
     };
     let depth = assumed - contact;
-    let here = placed(routine, &lowered(&start, depth));
+    let here = placed(routine, &lowered(&routine.start, depth));
     prove(&here, proved.planned.entry_joints()).map(|p| (Some(p), Some(depth)))
 }
 
@@ -558,3 +566,7 @@ fn refused_scoop(
         refused: Some(why),
     }
 }
+
+#[cfg(test)]
+#[path = "job_tests.rs"]
+mod tests;

@@ -10,6 +10,7 @@ pub mod park;
 pub mod progress;
 pub mod realtime;
 pub mod robot;
+pub mod robot_job;
 pub mod simulate;
 
 use crate::backend::{Backend, Safety, State};

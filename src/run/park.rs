@@ -69,7 +69,7 @@ const AT_HOME: f64 = 1e-4;
 /// Rises, then moves to the cell's home joints; refuses, without moving, when the robot is not
 /// ready or the plan fails a check. Ctrl-C stops the arm where it is.
 pub fn home(request: &ParkRequest<'_>, interrupt: &AtomicBool) -> Result<Homed, RobotError> {
-    let (link, state, report) = connect(request)?;
+    let (mut link, state, report) = connect(request)?;
     if let Some(reason) = abnormal(&state) {
         return Err(RobotError::NotReady { report, reason });
     }
@@ -99,6 +99,7 @@ pub fn home(request: &ParkRequest<'_>, interrupt: &AtomicBool) -> Result<Homed, 
     let targets = homing.targets();
     let config = request.config;
     let script = resolve(request.host, config.ports.script)?;
+    link.clear_command(&state.q).map_err(RobotError::Connect)?;
     upload_program(script, config).map_err(RobotError::Upload)?;
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, 0.0);
     let mut backend = Ur5eBackend::new(link, request.tool, request.cell, wrench);

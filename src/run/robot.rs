@@ -173,6 +173,9 @@ pub enum RobotError {
     Home { source: MotionError },
     #[error(transparent)]
     Dashboard(#[from] DashboardError),
+    /// A job's unlock after a protective stop was refused: the controller's words.
+    #[error("the protective stop was not released ({0}); the arm is halted where it stopped")]
+    StillStopped(String),
     /// Something failed once the program ran; the arm was stopped (as far as the link allowed).
     #[error("{}: {}; {}", .0.during, .0.error, .0.arm)]
     Motion(Box<MotionFailure>),
@@ -197,6 +200,15 @@ impl RobotError {
 
 /// Runs the routine on the robot at `request.host`.
 pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError> {
+    run_routine(request, None)
+}
+
+/// [`run_on_robot`], recording into `shared` (a job's one recording, as a new segment) instead
+/// of a file of its own when given; `shared` is left open for the caller to finish.
+pub(super) fn run_routine(
+    request: &RobotRequest<'_>,
+    shared: Option<&mut Recorder>,
+) -> Result<RobotTrial, RobotError> {
     let config = request.config;
     let routine = request.routine;
     let rtde = resolve(request.host, config.ports.rtde)?;
@@ -232,18 +244,26 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         source,
     })?;
 
-    let mut recorder = match &request.record {
-        Some((path, info)) => Some(Recorder::create(path, info)?),
-        None => None,
+    // Only once preflight has passed: a refused routine writes no recording.
+    let mut own = match (&shared, &request.record) {
+        (None, Some((path, info))) => Some(Recorder::create(path, info)?),
+        _ => None,
     };
-    if let Some(r) = recorder.as_mut() {
+    let mut recorder: Option<&mut Recorder> = match shared {
+        Some(r) => {
+            r.begin_segment();
+            Some(r)
+        }
+        None => own.as_mut(),
+    };
+    if let Some(r) = recorder.as_deref_mut() {
         r.event(0, Level::Info, format!("robot at {}: {report}", request.host));
     }
     // After the recorder's writer started, so that only this thread (the loop's) is real-time;
     // the guard puts it back when the run ends, however it ends.
     let realtime = make_realtime(&config.realtime);
     (request.announce)(realtime.granted());
-    if let Some(r) = recorder.as_mut() {
+    if let Some(r) = recorder.as_deref_mut() {
         let level = if realtime.granted().complete() {
             Level::Info
         } else {
@@ -251,10 +271,12 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         };
         r.event(0, level, realtime.granted().to_string());
     }
-    if let Some(r) = recorder.as_mut() {
+    if let Some(r) = recorder.as_deref_mut() {
         r.event(0, Level::Info, config.payload.to_string());
     }
     let script = resolve(request.host, config.ports.script)?;
+    // Only now, with everything proved: the first thing sent.
+    link.clear_command(&first.q).map_err(RobotError::Connect)?;
     upload_program(script, config).map_err(RobotError::Upload)?;
 
     let wrench = WrenchFilter::at_control_rate(config.wrench.reported_at, config.wrench.filter_cutoff_hz);
@@ -263,7 +285,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         &mut backend,
         &approach,
         config,
-        recorder.as_mut(),
+        recorder.as_deref_mut(),
         request.interrupt,
     ) {
         Ok(measured) => measured,
@@ -279,8 +301,10 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
             if let Some(retracted) = &retracted {
                 arm = format!("{retracted}; {arm}");
             }
-            if let Some(mut r) = recorder {
+            if let Some(r) = recorder {
                 r.event(0, Level::Error, format!("{during}: {error}; {arm}"));
+            }
+            if let Some(r) = own {
                 r.finish()?;
             }
             return Err(RobotError::Motion(Box::new(MotionFailure {
@@ -297,7 +321,7 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
         &mut backend,
         &planned,
         &control,
-        recorder.as_mut(),
+        recorder.as_deref_mut(),
         request.interrupt,
     );
     let latency = backend.link.latency.summary();
@@ -332,15 +356,17 @@ pub fn run_on_robot(request: &RobotRequest<'_>) -> Result<RobotTrial, RobotError
             "not weighed: the routine did not reach its end, or `[weigh]` is off".to_string(),
         ),
     };
-    if let Some(r) = recorder.as_mut() {
+    if let Some(r) = recorder.as_deref_mut() {
         r.event(outcome.ticks, level, words.clone());
     }
-    if let Some(mut r) = recorder {
+    if let Some(r) = recorder {
         let level = if retract.ok() { Level::Info } else { Level::Warning };
         r.event(outcome.ticks, level, retract.to_string());
         r.event(outcome.ticks, Level::Info, format!("latency {latency}"));
         let line = serde_json::to_string(&metrics).unwrap_or_else(|e| format!("metrics unavailable: {e}"));
         r.event(outcome.ticks, Level::Info, format!("metrics {line}"));
+    }
+    if let Some(r) = own {
         r.finish()?;
     }
     Ok(RobotTrial {
@@ -423,6 +449,11 @@ fn retract_out(
     let edge_z = top.translation.vector.z;
     let rise_m = edge_z - backend.scoop_pose(&state.q).translation.vector.z;
     let targets: Vec<_> = rise.iter().map(|(_, q)| *q).collect();
+    if let Err(error) = backend.link.clear_command(&state.q) {
+        return Retract::Failed(format!(
+            "clearing the last program's STOP: {error}; the arm did not move"
+        ));
+    }
     if let Err(error) = upload_program(script, config) {
         return Retract::Failed(format!("{error}; the arm did not move"));
     }
@@ -459,7 +490,7 @@ fn approach_entry(
         .hold_and_measure_bias(settle_ticks, config.wrench.bias_samples as usize, interrupt)
         .map_err(|e| ("measuring the force/torque bias at the hover pose", e))?;
     let bias_at = Instant::now();
-    if let Some(r) = recorder.as_mut() {
+    if let Some(r) = recorder.as_deref_mut() {
         r.event(
             0,
             Level::Info,
@@ -478,19 +509,7 @@ fn approach_entry(
         let (Some(r), Some(pose)) = (recorder.as_mut(), plan.next()) else {
             return;
         };
-        r.tick(&TickRecord {
-            tick,
-            plan: pose,
-            attractor: pose,
-            tool: pose,
-            measured: *measured,
-            wrench: *wrench,
-            feedforward: [1.0; 6],
-            feedback: [1.0; 6],
-            joints: state.q,
-            joint_velocity: state.qd,
-            phase: Stage::Approach,
-        });
+        r.tick(&approach_tick(tick, pose, state, measured, wrench));
         tick += 1;
     });
     if let Some(r) = recorder {
@@ -502,6 +521,30 @@ fn approach_entry(
         .stream(&hold, interrupt, |_, _, _| {})
         .map_err(|e| ("settling at the entry point", e))?;
     Ok((bias, bias_at))
+}
+
+/// A tick of a move outside the routine (a descent), as recorded: the streamed pose is plan,
+/// attractor and tool alike, the gains are 1, the phase `approach`.
+pub(super) fn approach_tick(
+    tick: u64,
+    pose: crate::geometry::Pose,
+    state: &RobotState,
+    measured: &crate::geometry::Pose,
+    wrench: &Vector6<f64>,
+) -> TickRecord {
+    TickRecord {
+        tick,
+        plan: pose,
+        attractor: pose,
+        tool: pose,
+        measured: *measured,
+        wrench: *wrench,
+        feedforward: [1.0; 6],
+        feedback: [1.0; 6],
+        joints: state.q,
+        joint_velocity: state.qd,
+        phase: Stage::Approach,
+    }
 }
 
 /// Uploads the servo program the settings describe to the script port at `script`.

@@ -212,6 +212,13 @@ impl Link {
     }
 
     /// Sends one command package: the command word, the next sequence number, the target.
+    /// Writes HOLD over whatever command the last session left in the registers: a program
+    /// uploaded next reads its command register on its first cycle, and a STOP left there by the
+    /// previous program's end would end the new one at once. Every upload is preceded by this.
+    pub fn clear_command(&mut self, q: &Joints) -> Result<(), LinkError> {
+        self.send(Command::Hold, q)
+    }
+
     pub fn send(&mut self, command: Command, target: &Joints) -> Result<(), LinkError> {
         self.sequence = self.sequence.wrapping_add(1);
         let fields = |e| RtdeError::Field {
