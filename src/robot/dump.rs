@@ -185,8 +185,22 @@ mod tests {
                 .iter()
                 .all(|q| *q == planned.empty[planned.emptied_at])
         );
+        // It ends level at the bin, every sample streamed in order: rise, carry, empty.
         let end = scoop_pose(&planned.end(&last), &routine.tool);
         assert!(crate::geometry::angle_between(&end.rotation, &carried.rotation) < 1e-6);
+        assert!((end.translation.vector - dump.at).norm() < 1e-6);
+        let streamed: Vec<&Joints> = planned.targets().collect();
+        assert_eq!(
+            streamed.len(),
+            planned.rise.len() + planned.carry.len() + planned.empty.len()
+        );
+        assert_eq!(
+            streamed.first().copied(),
+            planned.rise.first().or(planned.carry.first())
+        );
+        assert_eq!(streamed.last().copied(), planned.empty.last());
+        let seconds = streamed.len() as f64 * DT;
+        assert!((planned.duration_s() - seconds).abs() < 1e-12);
     }
 
     #[test]
@@ -224,6 +238,55 @@ mod tests {
             "{}",
             widest.to_degrees()
         );
+    }
+
+    /// Whatever the heading, a positive turn about the axis across the scoop takes the direction
+    /// of the drag down, and the axis is horizontal and across it.
+    #[test]
+    fn the_tilt_axis_is_across_the_scoop_and_a_positive_tilt_takes_the_edge_down() {
+        for heading in [
+            0.0,
+            0.5,
+            std::f64::consts::FRAC_PI_2,
+            2.0,
+            std::f64::consts::PI,
+            -1.2,
+        ] {
+            let axis = tilt_axis(heading);
+            let along = Vector3::new(f64::cos(heading), f64::sin(heading), 0.0);
+            assert!(
+                axis.z.abs() < 1e-15 && axis.dot(&along).abs() < 1e-15,
+                "{heading}"
+            );
+            let turned = nalgebra::UnitQuaternion::from_axis_angle(&axis, 0.3) * along;
+            assert!((turned.z + 0.3f64.sin()).abs() < 1e-12, "{heading}: {turned:?}");
+        }
+    }
+
+    /// A mount that is not its own inverse: the carried pose is the scoop's, not the flange's.
+    #[test]
+    fn the_dump_pose_is_the_cutting_edge_s_with_any_mount() {
+        let (mut routine, _) = after_scoop();
+        crate::compile::test_routines::offset_mount(&mut routine.tool);
+        let planned = crate::pipeline::compile_and_preflight(&routine, &routine.cell.home).expect("proves");
+        let last = *planned.joints().last().expect("a motion");
+        let dump = bin(&routine);
+        let motion = plan(
+            &last,
+            &dump,
+            routine.start.heading,
+            &routine.tool,
+            &routine.cell,
+            &settings(),
+        )
+        .expect("plans");
+        let carried = scoop_pose(motion.carry.last().expect("a carry"), &routine.tool);
+        assert!(
+            (carried.translation.vector - dump.at).norm() < 1e-6,
+            "{carried:?}"
+        );
+        let before = scoop_pose(motion.rise.last().unwrap_or(&last), &routine.tool);
+        assert!(crate::geometry::angle_between(&carried.rotation, &before.rotation) < 1e-6);
     }
 
     #[test]

@@ -89,6 +89,46 @@ fn the_plan_proves_and_times_every_scoop_its_approach_and_dump_and_the_move_home
         );
     }
     assert!(plan.home_s > 0.2, "{}", plan.home_s);
+    // Exactly: the first approach from home, the move home from where the last dump ends.
+    let first = &plan.scoops[0].scoop;
+    let entry_pose = first.planned.trajectory().samples[0].pose;
+    let (tool, cell) = (&first.routine.tool, &first.routine.cell);
+    let approach = crate::robot::approach::plan(
+        &cell.home,
+        &entry_pose,
+        first.planned.entry_joints(),
+        tool,
+        cell,
+        &settings(),
+    )
+    .expect("approach");
+    let samples = approach.rise.len() + approach.joint_move.len() + approach.descent.len();
+    assert!((plan.scoops[0].approach_s - samples as f64 * DT).abs() < 1e-12);
+    let last = &plan.scoops[1].scoop;
+    let end = *last.planned.joints().last().expect("joints");
+    let dumped = dump::plan(
+        &end,
+        &job.dump,
+        last.routine.start.heading,
+        tool,
+        cell,
+        &settings(),
+    )
+    .expect("dump");
+    assert!((plan.scoops[1].dump_s - dumped.duration_s()).abs() < 1e-12);
+    let home = retract::home(
+        &dumped.end(&end),
+        tool,
+        cell,
+        settings().rise_speed_m_s,
+        settings().joint_speed_rad_s,
+    )
+    .expect("home");
+    assert!(
+        (plan.home_s - home.targets().len() as f64 * DT).abs() < 1e-12,
+        "{}",
+        plan.home_s
+    );
     let stay = Job {
         end: JobEnd::Stay,
         ..job.clone()
@@ -201,7 +241,7 @@ fn a_volume_target_and_a_time_budget_end_the_job_early_and_say_why() {
         + plan.scoops[0].dump_s;
     let budget = Job {
         time_budget_s: Some(one * 1.5),
-        ..base
+        ..base.clone()
     };
     let trial = simulate(&budget, &plan, "pebbles");
     assert_eq!(trial.scoops.len(), 1, "{trial:?}");
@@ -212,17 +252,55 @@ fn a_volume_target_and_a_time_budget_end_the_job_early_and_say_why() {
             .is_some_and(|e| e.starts_with("scoop 2 would end at")),
         "{trial:?}"
     );
+    // Two and a half scoops' worth: two run (the job time so far and the next scoop's plan add
+    // up), the third would not fit.
+    let two = Job {
+        time_budget_s: Some(one * 2.5),
+        ..base
+    };
+    let trial = simulate(&two, &plan, "pebbles");
+    assert_eq!(trial.scoops.len(), 2, "{trial:?}");
+    assert!(
+        trial
+            .ended_early
+            .as_deref()
+            .is_some_and(|e| e.starts_with("scoop 3 would end at")),
+        "{trial:?}"
+    );
 }
 
 #[test]
 fn a_touch_finds_the_surface_by_force_and_the_scoop_starts_there() {
     let job = job(&[0.0], Surface::Touch(TOUCH));
     let plan = planned(&job);
+    // The approach with a touch ends over the entry: its descent is the touch's, timed as it runs.
+    let assumed = planned(&Job {
+        surface: Surface::Assume,
+        ..job.clone()
+    });
+    let first = &assumed.scoops[0].scoop;
+    let (tool, cell) = (&first.routine.tool, &first.routine.cell);
+    let entry_pose = first.planned.trajectory().samples[0].pose;
+    let approach = crate::robot::approach::plan(
+        &cell.home,
+        &entry_pose,
+        first.planned.entry_joints(),
+        tool,
+        cell,
+        &settings(),
+    )
+    .expect("approach");
+    let to_hover = (approach.rise.len() + approach.joint_move.len()) as f64 * DT;
+    assert!(
+        (plan.scoops[0].approach_s - to_hover).abs() < 1e-12,
+        "{} vs {to_hover}",
+        plan.scoops[0].approach_s
+    );
     let trial = simulate(&job, &plan, "pebbles");
     let scoop = &trial.scoops[0];
     let depth = scoop.touch_depth_m.expect("a touch");
-    // 5 N builds a centimetre or two into fresh pebbles.
-    assert!((0.005..0.03).contains(&depth), "{depth}");
+    // 5 N builds 1.5–2 cm into fresh pebbles (the virtual UR5e's touch: 1.8 cm).
+    assert!((0.015..0.0195).contains(&depth), "{depth}");
     assert!(
         (scoop.entry[2] - (job.entries[0].entry.z - depth)).abs() < 1e-12,
         "{scoop:?}"
@@ -301,4 +379,27 @@ fn after_a_refused_scoop_skip_goes_on_and_retry_tries_the_other_routine_once() {
             (2, true, "other")
         ]
     );
+}
+
+/// Every scoop that P-stops is counted (a cell whose stop force any cut passes), and a target
+/// reached on the last scoop is no early end.
+#[test]
+fn protective_stops_are_counted_and_a_target_met_by_the_last_scoop_ends_nothing_early() {
+    let mut touchy = job(&[-0.15, 0.15], Surface::Assume);
+    for routine in &mut touchy.routines {
+        routine.cell.limits.force = 8.0;
+    }
+    let plan = planned(&touchy);
+    let trial = simulate(&touchy, &plan, "pebbles");
+    assert_eq!((trial.scoops.len(), trial.pstops), (2, 2), "{trial:?}");
+    assert!(trial.scoops.iter().all(|s| s.metrics.pstop));
+    let once = job(&[0.0], Surface::Assume);
+    let last = Job {
+        target_volume_cm3: Some(50.0),
+        ..once
+    };
+    let plan = planned(&last);
+    let trial = simulate(&last, &plan, "pebbles");
+    assert!(trial.total_volume_cm3 >= 50.0);
+    assert_eq!((trial.scoops.len(), trial.ended_early.as_deref()), (1, None));
 }

@@ -161,6 +161,27 @@ impl Link {
         connect_timeout: Duration,
         link_timeout: Duration,
     ) -> Result<Link, LinkError> {
+        // A controller frees a session's input registers some time after its client has gone:
+        // a session that follows another at once (a job's next motion) waits for that, for as
+        // long as a connection may take.
+        let deadline = std::time::Instant::now() + connect_timeout;
+        loop {
+            match Link::connect_once(addr, connect_timeout, link_timeout) {
+                Err(LinkError::Rtde(crate::rtde::RtdeError::InUse { .. }))
+                    if std::time::Instant::now() < deadline =>
+                {
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+                done => return done,
+            }
+        }
+    }
+
+    fn connect_once(
+        addr: SocketAddr,
+        connect_timeout: Duration,
+        link_timeout: Duration,
+    ) -> Result<Link, LinkError> {
         let mut client = RtdeClient::connect(addr, connect_timeout)?;
         client.request_protocol_version(2)?;
         let version = client.controller_version()?;
