@@ -9,9 +9,9 @@
 //!
 //! 1. **parse** ([`parse::parse_file`]): text → syntax tree, with error recovery.
 //! 2. **check** ([`check::check_module`]): names, units and dimensions, derivation, defaults,
-//!    structure and ranges → [`Routine`] (plain SI data); `test` and `calibration` items as
-//!    plain data ([`check::test_spec`], [`check::calibration::spec`]); flags naming items
-//!    ([`check::flags`]).
+//!    structure and ranges → [`Routine`] (plain SI data); `test`, `job` and `calibration` items
+//!    as plain data ([`check::test_spec`], [`job`], [`check::calibration::spec`]); flags naming
+//!    items ([`check::flags`]).
 //! 3. **compile** ([`compile::compile`]): routine → [`Trajectory`], one scoop-tip pose per 2 ms
 //!    period; user primitives ([`primitive`], Rhai in a sandbox) are tabulated here, never in the
 //!    500 Hz loop.
@@ -26,7 +26,9 @@
 //!    protocol.
 //! 7. **record** ([`record::Recorder`]): MCAP beside the loop, off the tick path.
 //!
-//! Around them: [`sweep`], [`script_test`] and [`calibrate`] run many simulated trials; [`plot`]
+//! Around them: [`run::job`] plans a job whole and runs it on a terrain that remembers
+//! ([`run::robot_job`] on the robot); [`sweep`], [`script_test`] and [`calibrate`] run many
+//! simulated trials; [`plot`]
 //! draws SVGs; [`output`] replaces the files they write whole; [`cli`] is the command line.
 //!
 //! # The short way in

@@ -251,3 +251,24 @@ fn each_rule_refuses_with_its_own_message() {
         );
     }
 }
+
+/// An entry outside the box is reported at the pattern that laid it out (the `line` block), not
+/// at the job.
+#[test]
+fn an_entry_outside_the_box_is_reported_at_its_pattern() {
+    let job = "job j { routine: cut, line { from: (0.62 m, 0.3 m), to: (0.62 m, 0.55 m), spacing: 10 cm }, dump { at: (0.30 m, -0.55 m, 0.0 m), tilt: 120 deg } }";
+    let text = format!(
+        "routine cut {{ start {{ at: (0.62 m, 0 m, -0.10 m), heading: 180 deg }}, penetrate {{ attack: 150 deg, depth: 5 cm }}, scoop {{ close: 30 deg, lift: 10 cm }} }}\n{job}"
+    );
+    let mut ws = Workspace::new();
+    let file = ws.sources.add("job.dig", None, &text);
+    let module = ws.load_module(file, "job", false);
+    crate::check::check_module_items(&mut ws, module);
+    let diag = ws
+        .diagnostics
+        .iter()
+        .find(|d| d.message.starts_with("entry 3"))
+        .expect("the entry's error");
+    let pattern = text.find("{ from:").expect("the line's block");
+    assert_eq!(diag.span.start as usize, pattern, "{diag:?}");
+}

@@ -146,6 +146,21 @@ pub fn run_job_on_robot(request: &RobotJobRequest<'_>) -> Result<RobotJob, Robot
     let limit = request.scoops.unwrap_or(usize::MAX);
     let result = (|| -> Result<(), (usize, Box<RobotError>)> {
         'job: for (k, planned) in plan.scoops.iter().enumerate().take(limit) {
+            // The time budget, as in the simulator: no scoop starts whose plan would end past it
+            // (here in wall-clock time since the job started).
+            if let Some(budget) = job.time_budget_s {
+                let next =
+                    planned.approach_s + planned.scoop.planned.trajectory().duration() + planned.dump_s;
+                let now = started.elapsed().as_secs_f64();
+                if now + next > budget {
+                    done.ended_early = Some(format!(
+                        "scoop {} would end at {:.0} s, past the time budget {budget:.0} s",
+                        k + 1,
+                        now + next
+                    ));
+                    break 'job;
+                }
+            }
             let mut attempt = Some((&planned.scoop.routine, false));
             while let Some((routine, retry)) = attempt.take() {
                 let scoop = run_scoop(request, k, routine, retry, recorder.as_mut())
@@ -188,6 +203,21 @@ pub fn run_job_on_robot(request: &RobotJobRequest<'_>) -> Result<RobotJob, Robot
                         _ => {}
                     }
                 }
+            }
+            // The volume target counts what was weighed (with `--terrain`; without it no volume is
+            // known and the target is never reached).
+            let weighed: f64 = done
+                .scoops
+                .iter()
+                .filter_map(|s| s.trial.as_ref().and_then(|t| t.metrics.volume_cm3))
+                .sum();
+            if let Some(target) = job.target_volume_cm3.filter(|t| weighed >= *t) {
+                if k + 1 < plan.scoops.len().min(limit) {
+                    done.ended_early = Some(format!(
+                        "{weighed:.0} cm³ weighed, the target {target:.0} cm³ reached"
+                    ));
+                }
+                break 'job;
             }
         }
         Ok(())
