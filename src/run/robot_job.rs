@@ -4,7 +4,7 @@
 //! approach to the top of the descent, the bias at rest there, and a guarded descent at the
 //! touch's speed that stops on the first reading whose vertical force passes the threshold — the
 //! routine placed on the surface found, proved again from the arm's joints and run as `shovel
-//! run` runs a routine ([`super::robot::run_routine`]: approach, loop, weighing, rise), and the
+//! run` runs a routine (`super::robot::run_routine`: approach, loop, weighing, rise), and the
 //! dump; at the end the move home. Every motion goes through a freshly uploaded servo program,
 //! and is stopped before the next is planned from the joints the robot reports. A protective
 //! stop is handled by the job's policy: `stop` ends the job; `skip` and `retry` wait out the
